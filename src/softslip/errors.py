@@ -1,0 +1,31 @@
+"""Exception hierarchy: every error softslip raises derives from :class:`SoftslipError`."""
+
+from __future__ import annotations
+
+
+class SoftslipError(Exception):
+    """Base class of all softslip errors."""
+
+
+class ModelError(SoftslipError):
+    """A robot or object description (URDF, example-robot-data name) is invalid."""
+
+
+class URDFError(ModelError):
+    """A URDF file is malformed or physically invalid. The message names the file and element."""
+
+
+class ParameterError(SoftslipError, ValueError):
+    """A numerical parameter is out of its valid range (the message names it and the range)."""
+
+
+class ScenarioError(SoftslipError):
+    """A scenario file is malformed: bad TOML, unknown key, or out-of-range value."""
+
+
+class KinematicsError(SoftslipError):
+    """Inverse kinematics failed or a target lies outside the workspace."""
+
+
+class SimulationError(SoftslipError):
+    """A simulation stopped: divergence, tip lift-off, the tip leaving the object, and so on."""
