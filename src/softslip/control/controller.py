@@ -1,0 +1,157 @@
+"""The paper's slip-reducing controller (Eq. 15-25).
+
+Feedback linearisation with the measured contact wrench (Eq. 18)::
+
+    tau_c = M_r J_t^-1 (a - J_t' q_r') + h_r - J_c^T F_c
+
+with hybrid position/force control (Eq. 20-21)::
+
+    a_T = X''_des + K_Tv (X'_des - X'_o) + K_Tp (X_des - X_o)      (the OBJECT's position error)
+    a_N = K_Nv (0 - z_t') + K_Np (z_c + d_des - z_t)               (Eq. 24, X'_des,N = 0)
+
+and the slip-reducing normal force law (Eq. 22-25)::
+
+    N_des = N_ini + K_s Phi(delta_s, t),  Phi = running maximum of delta_s (Eq. 23)
+    d_des = sqrt(R^2 - c^2 N_des^(2 gamma))
+
+Readings of "measured F_c":
+
+* ``"same-step"`` (default): the control law is linear in F_c, so the system solves controller and
+  plant together (tau = tau_0 - J_c^T F_c); with an exact model Eq. 19 (X_t'' = a) then holds to
+  round-off.
+* ``"delayed"``: a force sensor one grid step old. It biases the result and is only stable for
+  dt below about m_eff / C_eq (a fraction of a millisecond for Table 2).
+
+The controller keeps its own finger model (default: the plant's). Where J_t is not square or is
+near-singular (smallest singular value below ``sigma_min``) a damped least-squares inverse
+``J^T (J J^T + rho^2 I)^-1`` is used, with a joint-space posture term in its null space; each such
+evaluation is counted in ``n_damped``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..robot.finger import Finger
+from .base import Drive, DriveOutput
+from .paths import Path
+
+READINGS = ("same-step", "delayed")
+
+
+@dataclass
+class Gains:
+    """Controller gains of Eq. 21-22 (paper values by default).
+
+    Attributes: K_Tv [1/s], K_Tp [1/s^2], K_Nv [1/s], K_Np [1/s^2], K_s [N s/m].
+    """
+
+    K_Tv: float = 10.0
+    K_Tp: float = 100.0
+    K_Nv: float = 20.0
+    K_Np: float = 100.0
+    K_s: float = 20.0
+
+    def __post_init__(self) -> None:
+        for name in ("K_Tv", "K_Tp", "K_Nv", "K_Np", "K_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ParameterError(f"controller.{name} must be a finite number >= 0, got {value!r}")
+
+
+@dataclass
+class SlipController(Drive):
+    """Eq. 15-25 on a finger model, tracking ``path`` with the object.
+
+    Attributes:
+        path: desired object path.
+        N_ini: initial normal force N_c^ini [N].
+        gains: Eq. 21-22 gains.
+        reading: "same-step" or "delayed".
+        model: the controller's own finger model (None: the plant's).
+        sigma_min: J_t smallest singular value below which the damped inverse is used [m/rad].
+        rho: damping of the damped inverse [m/rad].
+        K_post: null-space posture gain [1/s^2] (redundant fingers).
+        q_post: posture target [rad] (None: the start configuration).
+    """
+
+    path: Path
+    N_ini: float
+    gains: Gains = field(default_factory=Gains)
+    reading: str = "same-step"
+    model: Finger | None = None
+    sigma_min: float = 1e-3
+    rho: float = 1e-2
+    K_post: float = 10.0
+    q_post: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.reading not in READINGS:
+            raise ParameterError(f"controller.reading must be one of {READINGS}, got {self.reading!r}")
+        if not (math.isfinite(self.N_ini) and self.N_ini > 0):
+            raise ParameterError(f"controller.N_ini must be a finite number > 0 N, got {self.N_ini!r}")
+        self.reset()
+
+    def reset(self) -> None:
+        self.Phi = 0.0
+        self.F_prev = np.zeros(4)
+        self.n_damped = 0
+        self._plant: Finger | None = None
+
+    def bind(self, plant: Finger) -> None:
+        """Attach to the plant (gives the default model and the posture target's size)."""
+        self._plant = plant
+        if self.model is None:
+            self.model = plant
+
+    def N_des(self) -> float:
+        """Eq. 22 [N]."""
+        return self.N_ini + self.gains.K_s * self.Phi
+
+    def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z) -> DriveOutput:
+        g = self.gains
+        model = self.model if self.model is not None else self._plant
+        mt = terms if model is self._plant else model.compute(q_r, v_r, terms.d, terms.d_dot)
+        x_des, xd_des, xdd_des = self.path.evaluate(t)
+        a = np.empty(3)
+        a[:2] = xdd_des + g.K_Tv * (xd_des - v_o[:2]) + g.K_Tp * (x_des - q_o[:2])
+        N_des = self.N_des()
+        d_des = model.tip.d_of_N(N_des)
+        z_t = terms.p_tip[2]
+        zd_t = terms.J_t[2] @ v_r
+        a[2] = g.K_Nv * (0.0 - zd_t) + g.K_Np * (plane_z + d_des - z_t)
+        n = model.n
+        rhs = a - mt.Jt_dot_v
+        J_t = mt.J_t
+        if n == 3 and abs(np.linalg.det(J_t)) > self.sigma_min**3:
+            qdd = np.linalg.solve(J_t, rhs)
+        else:
+            s = np.linalg.svd(J_t, compute_uv=False)
+            damped = n != 3 or s[-1] < self.sigma_min
+            rho2 = self.rho**2 if s[-1] < self.sigma_min else 0.0
+            if damped and s[-1] < self.sigma_min:
+                self.n_damped += 1
+            JJt = J_t @ J_t.T + rho2 * np.eye(3)
+            J_pinv = J_t.T @ np.linalg.solve(JJt, np.eye(3))
+            qdd = J_pinv @ rhs
+            if n > 3:
+                q_post = self.q_post if self.q_post is not None else np.zeros(n)
+                null = np.eye(n) - J_pinv @ J_t
+                qdd += null @ (self.K_post * (q_post - q_r) - 2.0 * math.sqrt(self.K_post) * v_r)
+        tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]
+        Jc_T = mt.J[:, :n].T
+        if self.reading == "same-step":
+            return DriveOutput(tau_ff, -Jc_T, a, x_des, N_des)
+        return DriveOutput(tau_ff - Jc_T @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
+
+    def step_end(self, t: float, sol) -> None:
+        # Eq. 23: delta_s = |q_s'|_lambda_c; Phi is its running maximum
+        s = sol.s_c
+        delta_s = math.sqrt(s[0] ** 2 + s[1] ** 2 + (sol.lam_c * s[2]) ** 2)
+        if delta_s > self.Phi:
+            self.Phi = delta_s
+        self.F_prev = sol.F_c.copy()

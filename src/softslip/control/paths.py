@@ -1,0 +1,127 @@
+"""Desired object paths X_des(t) in the plane (Eq. 27 and friends).
+
+A path gives position, velocity and acceleration at time t [s] (all (2,) arrays, SI units).
+Subclass :class:`Path` for your own.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+
+
+class Path(ABC):
+    """A planar desired path; ``evaluate(t)`` returns (X_des, X_des', X_des'')."""
+
+    @abstractmethod
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position [m], velocity [m/s] and acceleration [m/s^2] at time t [s]."""
+
+    def check(self, t_end: float) -> None:
+        """Raise ParameterError if the path is undefined somewhere on [0, t_end]."""
+        for t in np.linspace(0.0, t_end, 201):
+            p, v, a = self.evaluate(float(t))
+            if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
+                raise ParameterError(f"path {self!r} is undefined at t = {t:.4g} s")
+
+    def sample(self, t_end: float, n: int = 2001) -> np.ndarray:
+        """(n, 2) points of the path on [0, t_end]."""
+        return np.array([self.evaluate(float(t))[0] for t in np.linspace(0.0, t_end, n)])
+
+
+@dataclass(frozen=True)
+class EllipsePath(Path):
+    """Eq. 27: ``x = A sqrt(1 - (y/B)^2)``, ``y = a0 + a1 t + a2 t^2 + a3 t^3``.
+
+    Paper values: A = 0.3200 m, B = -0.0905 m, a = (-0.0813, 0, 0.1219, -0.0406) (SI).
+    """
+
+    A: float = 0.32
+    B: float = -0.0905
+    a: tuple[float, float, float, float] = (-0.0813, 0.0, 0.1219, -0.0406)
+
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        a0, a1, a2, a3 = self.a
+        y = a0 + t * (a1 + t * (a2 + t * a3))
+        yd = a1 + t * (2 * a2 + 3 * a3 * t)
+        ydd = 2 * a2 + 6 * a3 * t
+        B2 = self.B * self.B
+        u = 1.0 - y * y / B2
+        if u <= 0.0:
+            nan = np.full(2, math.nan)
+            return nan, nan, nan
+        su = math.sqrt(u)
+        ud = -2.0 * y * yd / B2
+        udd = -2.0 * (yd * yd + y * ydd) / B2
+        x = self.A * su
+        xd = self.A * ud / (2.0 * su)
+        xdd = self.A * (udd / (2.0 * su) - ud * ud / (4.0 * u * su))
+        return np.array([x, y]), np.array([xd, yd]), np.array([xdd, ydd])
+
+
+def _min_jerk(tau: float) -> tuple[float, float, float]:
+    """s, s', s'' of the quintic 10 t^3 - 15 t^4 + 6 t^5 on [0, 1] (clamped outside)."""
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau >= 1.0:
+        return 1.0, 0.0, 0.0
+    s = tau**3 * (10 - 15 * tau + 6 * tau * tau)
+    sd = 30 * tau**2 * (1 - tau) ** 2
+    sdd = 60 * tau * (1 - tau) * (1 - 2 * tau)
+    return s, sd, sdd
+
+
+@dataclass(frozen=True)
+class LinePath(Path):
+    """Straight line from p0 to p1 [m] in ``duration`` [s], with a minimum-jerk time law."""
+
+    p0: tuple[float, float]
+    p1: tuple[float, float]
+    duration: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ParameterError(f"path.duration must be > 0 s, got {self.duration!r}")
+
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s, sd, sdd = _min_jerk(t / self.duration)
+        p0, p1 = np.asarray(self.p0, float), np.asarray(self.p1, float)
+        dp = p1 - p0
+        T = self.duration
+        return p0 + s * dp, (sd / T) * dp, (sdd / (T * T)) * dp
+
+
+@dataclass(frozen=True)
+class CirclePath(Path):
+    """Arc of a circle (centre [m], radius [m]) from angle phi0 to phi1 [rad] in ``duration``."""
+
+    center: tuple[float, float]
+    radius: float
+    phi0: float
+    phi1: float
+    duration: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.radius) and self.radius > 0):
+            raise ParameterError(f"path.radius must be > 0 m, got {self.radius!r}")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ParameterError(f"path.duration must be > 0 s, got {self.duration!r}")
+
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s, sd, sdd = _min_jerk(t / self.duration)
+        T = self.duration
+        dphi = self.phi1 - self.phi0
+        phi = self.phi0 + s * dphi
+        w = sd * dphi / T
+        al = sdd * dphi / (T * T)
+        c, si = math.cos(phi), math.sin(phi)
+        r = self.radius
+        p = np.array([self.center[0] + r * c, self.center[1] + r * si])
+        v = np.array([-r * si * w, r * c * w])
+        a = np.array([-r * si * al - r * c * w * w, r * c * al - r * si * w * w])
+        return p, v, a

@@ -1,0 +1,227 @@
+"""The soft finger: a Pinocchio linkage plus the soft-tip DOF d (Eq. 9-14, 29).
+
+The generalised coordinates are ``q = [q_r, d]`` (Eq. 9): the n joint angles of the linkage and
+the tip-centre-to-plane distance d [m]. The tip is massless (its mass is inside the last link,
+Table 2 note), so the 4x4 (in general (n+1)x(n+1)) mass matrix has a zero last row and column.
+
+Everything dynamic comes from Pinocchio (CRBA, RNEA, frame Jacobians, classical frame
+acceleration); the soft-tip layer only adds the rolling term and the d column. Nothing here is
+specific to the paper's three links: any serial finger with a tip frame at the hemisphere centre
+works.
+
+Contact Jacobian (docs/conventions.md): rows ``[v_x, v_y, omega_z, v_z]`` of the fingertip's
+material point at the contact centre c = o_tip - d e_z, columns ``[q_r', d']``:
+``v_c = v_tip + omega x (-d e_z)``, and row 4 is ``z_tip' - d'``. For the paper's finger this is
+exactly Eq. 29, whose "- d" in J2 and J3 is the rolling term.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..tip import SoftTip
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass
+class FingerTerms:
+    """Every linkage term of one state, computed in one pass (arrays are reused between calls).
+
+    Attributes:
+        M: (n+1, n+1) mass matrix of Eq. 12 [kg m^2, ...]; last row and column zero.
+        h: (n+1,) Coriolis, centrifugal and gravity terms plus the soft-tip row
+           ``C_eq d' - N_el(d)`` [N m, N].
+        J: (4, n+1) contact Jacobian (Eq. 29).
+        Jdot_v: (4,) ``J'(q, q') q'`` [m/s^2, rad/s^2].
+        J_t: (3, n) linear Jacobian of the tip centre o_tip (Eq. 15).
+        Jt_dot_v: (3,) ``J_t' q_r'`` [m/s^2].
+        p_tip: (3,) position of o_tip in the world [m].
+        omega: (3,) angular velocity of the tip link [rad/s].
+    """
+
+    M: np.ndarray
+    h: np.ndarray
+    J: np.ndarray
+    Jdot_v: np.ndarray
+    J_t: np.ndarray
+    Jt_dot_v: np.ndarray
+    p_tip: np.ndarray
+    omega: np.ndarray
+    d: float = 0.0
+    d_dot: float = 0.0
+
+
+@dataclass
+class Finger:
+    """A serial finger linkage (Pinocchio model) with a soft hemispherical tip.
+
+    Build it with :func:`softslip.robot.load_finger`. Attributes:
+        model: the Pinocchio model of the linkage (nq == nv == n, base placed in the world).
+        tip: the soft tip parameters.
+        tip_frame: name of the frame at the hemisphere centre o_tip.
+        source: the URDF path (or example-robot-data name) it was built from.
+        urdf_path: the URDF file on disk.
+        package_dirs: folders searched for meshes.
+        joint_names: the n actuated joints, in q order.
+    """
+
+    model: pin.Model
+    tip: SoftTip
+    tip_frame: str
+    source: str
+    urdf_path: Path
+    package_dirs: list[str] = field(default_factory=list)
+    base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    locked_joints: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.data = self.model.createData()
+        self.frame_id = self.model.getFrameId(self.tip_frame)
+        self.n = self.model.nv
+        self.joint_names = [self.model.names[j] for j in range(1, self.model.njoints)]
+        n = self.n
+        self._zero_a = np.zeros(n)
+        self._terms = FingerTerms(
+            M=np.zeros((n + 1, n + 1)),
+            h=np.zeros(n + 1),
+            J=np.zeros((4, n + 1)),
+            Jdot_v=np.zeros(4),
+            J_t=np.zeros((3, n)),
+            Jt_dot_v=np.zeros(3),
+            p_tip=np.zeros(3),
+            omega=np.zeros(3),
+        )
+        self._terms.J[3, n] = -1.0
+
+    # The Pinocchio data is rebuilt on unpickling, so a Finger can be sent to worker processes.
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        for key in ("data", "_terms", "_zero_a"):
+            state.pop(key, None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.__post_init__()
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity vector of the model [m/s^2] (world frame)."""
+        return np.array(self.model.gravity.linear)
+
+    # ------------------------------------------------------------------ per-step path
+    def compute(
+        self,
+        q_r: np.ndarray,
+        v_r: np.ndarray,
+        d: float | None = None,
+        d_dot: float | None = None,
+        plane_z: float = 0.0,
+    ) -> FingerTerms:
+        """All terms at the state (q_r, v_r, d, d') in one pass. The returned object is reused.
+
+        Args:
+            q_r: joint angles [rad] (n,).
+            v_r: joint velocities [rad/s] (n,).
+            d: distance from o_tip to the contact plane [m]; None: from the contact constraint
+               ``d = z_tip - plane_z`` (Eq. 12.3, row 4), and then ``d' = z_tip'``.
+            d_dot: its rate [m/s] (ignored when d is None).
+            plane_z: height of the contact plane [m], used when d is None.
+        """
+        model, data, fid, n, t = self.model, self.data, self.frame_id, self.n, self._terms
+        pin.forwardKinematics(model, data, q_r, v_r, self._zero_a)
+        pin.computeJointJacobians(model, data, q_r)
+        pin.updateFramePlacements(model, data)
+        J6 = pin.getFrameJacobian(model, data, fid, _LWA)
+        if d is None:
+            d = float(data.oMf[fid].translation[2] - plane_z)
+            d_dot = float(J6[2] @ v_r)
+        t.d = d
+        t.d_dot = d_dot
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, _LWA)
+        vel = pin.getFrameVelocity(model, data, fid, _LWA)
+        a0 = acc.linear
+        alpha0 = acc.angular
+        w = vel.angular
+        t.M[:n, :n] = pin.crba(model, data, q_r)
+        t.h[:n] = pin.nonLinearEffects(model, data, q_r, v_r)
+        t.h[n] = self.tip.C_eq * d_dot - self.tip.N_el(d)
+        J = t.J
+        # rows [v_x, v_y, omega_z, v_z] of the material point at c = o_tip - d e_z
+        J[0, :n] = J6[0] - d * J6[4]
+        J[1, :n] = J6[1] + d * J6[3]
+        J[2, :n] = J6[5]
+        J[3, :n] = J6[2]
+        # d/dt [omega x (-d e_z)] = alpha x (-d e_z) + omega x (-d' e_z)
+        t.Jdot_v[0] = a0[0] - d * alpha0[1] - d_dot * w[1]
+        t.Jdot_v[1] = a0[1] + d * alpha0[0] + d_dot * w[0]
+        t.Jdot_v[2] = alpha0[2]
+        t.Jdot_v[3] = a0[2]
+        t.J_t[:] = J6[:3]
+        t.Jt_dot_v[:] = a0
+        t.p_tip[:] = data.oMf[fid].translation
+        t.omega[:] = w
+        return t
+
+    # ------------------------------------------------------------------ convenience API
+    def _split(self, q: np.ndarray, v: np.ndarray | None = None):
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.n + 1,):
+            raise ValueError(f"q must have shape ({self.n + 1},) = [q_r, d], got {q.shape}")
+        if v is None:
+            return q[: self.n], np.zeros(self.n), float(q[self.n]), 0.0
+        v = np.asarray(v, dtype=float)
+        if v.shape != (self.n + 1,):
+            raise ValueError(f"v must have shape ({self.n + 1},) = [q_r', d'], got {v.shape}")
+        return q[: self.n], v[: self.n], float(q[self.n]), float(v[self.n])
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q) of Eq. 12, (n+1, n+1), zero last row and column [kg m^2]."""
+        return self.compute(*self._split(q)).M.copy()
+
+    def nonlinear_effects(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """h(q, q') of Eq. 12, (n+1,): RNEA terms of the linkage and ``C_eq d' - N_el(d)``."""
+        return self.compute(*self._split(q, v)).h.copy()
+
+    def contact_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """J(q) of Eq. 29, (4, n+1)."""
+        return self.compute(*self._split(q)).J.copy()
+
+    def contact_jacobian_dot_times_v(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """J'(q, q') q' (4,) [m/s^2, rad/s^2]."""
+        return self.compute(*self._split(q, v)).Jdot_v.copy()
+
+    def tip_jacobian(self, q_r: np.ndarray) -> np.ndarray:
+        """J_t(q_r) of Eq. 15, (3, n): linear velocity of o_tip."""
+        q_r = np.asarray(q_r, dtype=float)
+        return self.compute(q_r, np.zeros(self.n), self.tip.R, 0.0).J_t.copy()
+
+    def tip_jacobian_dot_times_v(self, q_r: np.ndarray, v_r: np.ndarray) -> np.ndarray:
+        """J_t' q_r' (3,) [m/s^2] (Eq. 16)."""
+        q_r, v_r = np.asarray(q_r, float), np.asarray(v_r, float)
+        return self.compute(q_r, v_r, self.tip.R, 0.0).Jt_dot_v.copy()
+
+    def tip_position(self, q_r: np.ndarray) -> np.ndarray:
+        """Position of the tip centre o_tip in the world [m]."""
+        q_r = np.asarray(q_r, dtype=float)
+        pin.framesForwardKinematics(self.model, self.data, q_r)
+        return self.data.oMf[self.frame_id].translation.copy()
+
+    def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """1/2 q'^T M q' [J] (the massless tip adds nothing)."""
+        q_r, v_r, _, _ = self._split(q, v)
+        return float(pin.computeKineticEnergy(self.model, self.data, q_r, v_r))
+
+    def potential_energy(self, q_r: np.ndarray) -> float:
+        """Gravitational potential energy of the linkage [J] (zero at z = 0)."""
+        return float(pin.computePotentialEnergy(self.model, self.data, np.asarray(q_r, float)))
+
+    def neutral(self) -> np.ndarray:
+        """The linkage's neutral configuration (n,)."""
+        return pin.neutral(self.model)

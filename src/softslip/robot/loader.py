@@ -1,0 +1,173 @@
+"""Load a finger from a URDF path or an example-robot-data name, with full validation.
+
+One entry point serves every finger: the paper's ``models/three_link_soft_finger.urdf``, a user's
+own file anywhere on disk, or a robot of example-robot-data such as ``"finger_edu"``. The URDF goes
+through :func:`softslip.robot.validation.validate_urdf` (the physical checks that neither yourdfpy
+nor Pinocchio perform), then Pinocchio; joints can be locked (``pinocchio.buildReducedModel``)
+and the base placed in the world.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ModelError, URDFError
+from ..tip import SoftTip
+from .finger import Finger
+from .validation import validate_urdf
+
+
+def resolve_source(source: str | os.PathLike) -> tuple[Path, list[str]]:
+    """URDF path and mesh package folders for a file path or an example-robot-data name."""
+    text = os.fspath(source)
+    path = Path(text).expanduser()
+    if path.suffix.lower() == ".urdf" or path.exists() or os.sep in text:
+        if not path.is_file():
+            raise ModelError(f"URDF file not found: {path}")
+        return path.resolve(), [str(path.resolve().parent)]
+    from example_robot_data.robots_loader import ROBOTS
+
+    if text not in ROBOTS:
+        raise ModelError(
+            f"{text!r} is neither a URDF file nor an example-robot-data robot; "
+            f"give a path to a .urdf file or one of: {', '.join(sorted(ROBOTS))}"
+        )
+    loader = ROBOTS[text]()
+    return Path(loader.df_path).resolve(), [str(Path(loader.model_path).resolve())]
+
+
+def _check_meshes(urdf_path: Path, package_dirs: Sequence[str]) -> None:
+    text = urdf_path.read_text(encoding="utf-8", errors="replace")
+    for filename in re.findall(r'<mesh[^>]*filename\s*=\s*"([^"]+)"', text):
+        if filename.startswith("package://"):
+            rel = filename[len("package://") :]
+            candidates = [Path(p) / rel for p in package_dirs]
+            if not any(c.is_file() for c in candidates):
+                raise ModelError(
+                    f"{urdf_path}: mesh {filename!r} not found; looked in "
+                    f"{[str(c) for c in candidates]} (package_dirs={list(package_dirs)})"
+                )
+        else:
+            p = Path(filename.removeprefix("file://"))
+            if not p.is_absolute():
+                p = urdf_path.parent / p
+            if not p.is_file():
+                raise ModelError(f"{urdf_path}: mesh {filename!r} not found at {p}")
+
+
+def load_finger(
+    source: str | os.PathLike,
+    *,
+    tip_frame: str,
+    tip: SoftTip | None = None,
+    base_xyz: Sequence[float] = (0.0, 0.0, 0.0),
+    base_rpy: Sequence[float] = (0.0, 0.0, 0.0),
+    locked_joints: Mapping[str, float] | None = None,
+    n_actuated: int | None = None,
+    package_dirs: Sequence[str] | None = None,
+    check_meshes: bool = True,
+) -> Finger:
+    """Load and validate a finger.
+
+    Args:
+        source: a URDF path, or an example-robot-data robot name (e.g. ``"finger_edu"``).
+        tip_frame: the frame at the soft hemisphere's centre o_tip.
+        tip: the soft tip's parameters (default: the paper's Table 2).
+        base_xyz: position of the URDF root in the world [m].
+        base_rpy: roll, pitch, yaw of the URDF root in the world [rad].
+        locked_joints: joints to remove, held at the given values [rad or m].
+        n_actuated: if given, the number of joints that must remain after locking.
+        package_dirs: folders for ``package://`` meshes (default: found from the source).
+        check_meshes: raise if a mesh file of the URDF is missing.
+
+    Raises:
+        URDFError: the file is malformed or physically invalid (message names file and element).
+        ModelError: unknown robot, missing meshes, locked joint unknown, or a bad chain.
+    """
+    urdf_path, default_dirs = resolve_source(source)
+    dirs = [str(p) for p in (package_dirs if package_dirs is not None else default_dirs)]
+    validate_urdf(urdf_path, tip_frame=tip_frame)
+    if check_meshes:
+        _check_meshes(urdf_path, dirs)
+    try:
+        model = pin.buildModelFromUrdf(str(urdf_path))
+    except Exception as exc:  # Pinocchio raises bare RuntimeError/ValueError
+        raise URDFError(f"{urdf_path}: Pinocchio could not build the model: {exc}") from exc
+
+    locked = {str(k): float(v) for k, v in (locked_joints or {}).items()}
+    if locked:
+        q_ref = pin.neutral(model)
+        ids = []
+        for name, value in locked.items():
+            if not model.existJointName(name):
+                names = [model.names[j] for j in range(1, model.njoints)]
+                raise ModelError(f"{urdf_path}: locked joint {name!r} does not exist; joints: {names}")
+            if not math.isfinite(value):
+                raise ModelError(f"{urdf_path}: locked joint {name!r} value must be finite")
+            jid = model.getJointId(name)
+            if model.joints[jid].nq != 1:
+                raise ModelError(f"{urdf_path}: locked joint {name!r} is not a 1-DOF joint")
+            q_ref[model.joints[jid].idx_q] = value
+            ids.append(jid)
+        model = pin.buildReducedModel(model, ids, q_ref)
+
+    if not model.existFrame(tip_frame):
+        raise ModelError(f"{urdf_path}: tip frame {tip_frame!r} not in the Pinocchio model")
+    fid = model.getFrameId(tip_frame)
+    chain = set()
+    j = model.frames[fid].parentJoint
+    while j > 0:
+        chain.add(j)
+        j = model.parents[j]
+    for j in range(1, model.njoints):
+        name = model.names[j]
+        if model.joints[j].nq != 1 or model.joints[j].nv != 1:
+            raise ModelError(
+                f"{urdf_path}: joint {name!r} has nq={model.joints[j].nq}, nv={model.joints[j].nv}; "
+                "every actuated joint must be 1-DOF revolute or prismatic (a 'continuous' joint "
+                "becomes (cos, sin) in Pinocchio: declare it revolute with limits, or lock it)"
+            )
+        if j not in chain:
+            raise ModelError(
+                f"{urdf_path}: joint {name!r} is not on the chain from the base to {tip_frame!r}; "
+                "lock it with locked_joints"
+            )
+    if n_actuated is not None and model.nv != n_actuated:
+        raise ModelError(
+            f"{urdf_path}: expected {n_actuated} actuated joints on the chain to {tip_frame!r}, "
+            f"found {model.nv}: {[model.names[j] for j in range(1, model.njoints)]}"
+        )
+
+    xyz = [float(x) for x in base_xyz]
+    rpy = [float(x) for x in base_rpy]
+    if len(xyz) != 3 or len(rpy) != 3 or not all(map(math.isfinite, xyz + rpy)):
+        raise ModelError(f"base_xyz and base_rpy must be 3 finite numbers, got {xyz}, {rpy}")
+    base = pin.SE3(pin.rpy.rpyToMatrix(np.array(rpy)), np.array(xyz))
+    if not base.isIdentity():
+        for j in range(1, model.njoints):
+            if model.parents[j] == 0:
+                model.jointPlacements[j] = base * model.jointPlacements[j]
+        for i in range(model.nframes):
+            frame = model.frames[i]
+            if frame.parentJoint == 0 and frame.name != "universe":
+                frame.placement = base * frame.placement
+                model.frames[i] = frame
+
+    return Finger(
+        model=model,
+        tip=tip if tip is not None else SoftTip(),
+        tip_frame=tip_frame,
+        source=os.fspath(source),
+        urdf_path=urdf_path,
+        package_dirs=dirs,
+        base_xyz=tuple(xyz),
+        base_rpy=tuple(rpy),
+        locked_joints=locked,
+    )

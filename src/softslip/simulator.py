@@ -1,0 +1,427 @@
+"""The hybrid stick/slip integrator.
+
+Scheme: classical fixed-step RK4 on ``y = [q_r, q_r', q_o, q_o', energy integrals]`` with the
+contact hypotheses of Table 1 frozen over the step (each stage solves Eq. 26 with them), plus
+event handling at the hybrid transitions:
+
+* **slip to stick.** A sliding contact whose twist reverses inside a step,
+  ``<s'(t), s'(t+h)>_lambda <= 0`` with the metric diag(1, 1, lambda^2), has its zero crossing
+  located by the Illinois (regula falsi) method on the RK4 step length (tolerance 1e-12 s). At
+  the crossing its sliding twist is set to exactly zero by the plastic-impulse projection
+  ``dv = -M^-1 S^T (S M^-1 S^T)^-1 S v`` (S: slip Jacobians of the contacts that are at zero
+  velocity), then Table 1 runs again and the rest of the step is integrated. A sliding contact
+  whose speed falls below 1e-14 m/s is treated the same way.
+* **stick to slip.** A contact at zero velocity is tested by Table 1 at the start of every step
+  (and after every event): B >= 1 makes it incipient slip, and it slides from there. This
+  transition is taken at step boundaries, so it is first order in dt.
+* **Position-level constraints.** d is always ``z_tip - W`` (the contact constraint of Eq. 12.3,
+  row 4, held exactly), and the velocities of contacts at zero velocity are re-projected after
+  every step, so stiction has no drift.
+
+Why RK4: within a contact mode the dynamics is smooth and non-stiff under the same-step
+controller (the PD poles are at a few rad/s), so a 4th-order explicit scheme buys accuracy at
+1 ms steps; located slip-to-stick events keep the order for a sliding object (tests measure ~4),
+while step-boundary stick-to-slip and the running maximum Phi (held per step) make a coupled
+closed-loop run first order (tests measure it). The open-loop finger with the damper C_eq is stiff
+(time constant ~ m_eff / C_eq): use dt <= 1e-4 s there.
+
+Failure stops (status, never a silent NaN): non-finite state, d outside (0, R), tip lift-off
+(N_c <= 0), the contact centre leaving the object's top face.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .contact import ContactState
+from .control.base import Drive
+from .errors import ParameterError
+from .system import INCIPIENT, SLIPPAGE, STATIONARY, System
+
+EVENT_TOL = 1e-12
+V_EPS = 1e-14
+MAX_EVENTS_PER_STEP = 8
+
+
+@dataclass
+class InitialState:
+    """Start state. Contacts listed in ``stuck`` start at exactly zero sliding velocity.
+
+    Attributes: q_r [rad] (n,), v_r [rad/s], q_o [m, m, rad] (3,), v_o (3,),
+    stuck: (tip, ground).
+    """
+
+    q_r: np.ndarray
+    v_r: np.ndarray
+    q_o: np.ndarray
+    v_o: np.ndarray
+    stuck: tuple[bool, bool] = (True, True)
+
+
+@dataclass
+class RunResult:
+    """Per-step records and the run's status.
+
+    Attributes:
+        arrays: the result contract's arrays (see softslip.results) plus diagnostics.
+        status: "ok" or a one-line failure cause naming time, quantity and value.
+        n_steps: grid steps taken.  n_events: located slip-to-stick events.
+        wall_time_s: wall-clock time of the run [s].
+    """
+
+    arrays: dict[str, np.ndarray]
+    status: str
+    n_steps: int
+    n_events: int
+    n_regularised: int
+    wall_time_s: float
+    dt: float
+    t_end: float
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+class _Stop(Exception):
+    pass
+
+
+def _check_positive(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value <= 0:
+        raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
+    return value
+
+
+class Simulator:
+    """Steps a :class:`System` under a :class:`Drive` (None for the object alone)."""
+
+    def __init__(self, system: System, drive: Drive | None = None):
+        self.system = system
+        self.drive = drive
+        if system.finger is not None and drive is None:
+            raise ParameterError("a system with a finger needs a drive (controller or torques)")
+        self.n = system.finger.n if system.finger is not None else 0
+        n = self.n
+        self._sl = (slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + 3),
+                    slice(2 * n + 3, 2 * n + 6), slice(2 * n + 6, 2 * n + 10))
+        self.size = 2 * n + 10
+
+    # ------------------------------------------------------------------ evaluation
+    def _eval(self, t: float, y: np.ndarray, stuck, frozen=None):
+        sys = self.system
+        s_qr, s_vr, s_qo, s_vo, _ = self._sl
+        q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
+        if sys.finger is not None:
+            terms = sys.finger_terms(q_r, v_r)[0]
+            out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z)
+            sol, modes, fbars = sys.solve(q_r, v_r, q_o, v_o, out.tau0, out.K, stuck, frozen, terms)
+        else:
+            out = None
+            sol, modes, fbars = sys.solve(None, None, q_o, v_o, None, None, stuck, frozen)
+        return sol, modes, fbars, out
+
+    def _deriv(self, t, y, stuck, frozen):
+        sol, _, _, _ = self._eval(t, y, stuck, frozen)
+        n = self.n
+        s_qr, s_vr, s_qo, s_vo, s_e = self._sl
+        yd = np.empty_like(y)
+        yd[s_qr] = y[s_vr]
+        yd[s_vr] = sol.qdd[:n] if n else 0.0
+        yd[s_qo] = y[s_vo]
+        yd[s_vo] = sol.qodd
+        v_o = y[s_vo]
+        p_g = float(sol.F_g[:3] @ v_o)
+        if n:
+            yd[s_e] = (float(sol.tau @ y[s_vr]), float(sol.F_c[:3] @ sol.s_c), p_g,
+                       -self.system.finger.tip.C_eq * sol.d_dot ** 2)
+        else:
+            yd[s_e] = (0.0, 0.0, p_g, 0.0)
+        return yd
+
+    def _rk4(self, t, y, h, stuck, frozen):
+        k1 = self._deriv(t, y, stuck, frozen)
+        k2 = self._deriv(t + 0.5 * h, y + 0.5 * h * k1, stuck, frozen)
+        k3 = self._deriv(t + 0.5 * h, y + 0.5 * h * k2, stuck, frozen)
+        k4 = self._deriv(t + h, y + h * k3, stuck, frozen)
+        return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    # ------------------------------------------------------------------ kinematics helpers
+    def _slips(self, y):
+        """Sliding twists (tip, ground) and their lambdas at state y."""
+        sys = self.system
+        s_qr, s_vr, s_qo, s_vo, _ = self._sl
+        v_o = y[s_vo]
+        lam_g = sys.ground.lam
+        if sys.finger is None:
+            return None, v_o.copy(), math.nan, lam_g, None
+        terms = sys.finger_terms(y[s_qr], y[s_vr])[0]
+        s_c = sys.tip_slip(terms, y[s_vr], y[s_qo], v_o)
+        lam_c = sys.tip.lam_of(terms.d) if sys.tip.lam is None else sys.tip.lam
+        return s_c, v_o.copy(), lam_c, lam_g, terms
+
+    @staticmethod
+    def _dot(a, b, lam):
+        return a[0] * b[0] + a[1] * b[1] + lam * lam * a[2] * b[2]
+
+    def _project(self, y, stuck):
+        """Plastic-impulse projection making the sliding twist of stuck contacts exactly zero."""
+        sys = self.system
+        n = self.n
+        s_qr, s_vr, s_qo, s_vo, _ = self._sl
+        if not any(stuck):
+            return 0.0
+        if sys.finger is None:
+            ke = 0.5 * float(y[s_vo] @ sys.obj._M3 @ y[s_vo])
+            y[s_vo] = 0.0
+            return ke
+        terms = sys.finger_terms(y[s_qr], y[s_vr])[0]
+        Mbar = np.zeros((n + 3, n + 3))
+        Mbar[:n, :n] = terms.M[:n, :n]
+        Mbar[n:, n:] = sys.obj._M3
+        rows = []
+        if stuck[0]:
+            S = np.zeros((3, n + 3))
+            S[:, :n] = terms.J[:3, :n]
+            S[:, n:] = -sys.G(y[s_qo], terms.p_tip)
+            rows.append(S)
+        if stuck[1]:
+            S = np.zeros((3, n + 3))
+            S[:, n:] = np.eye(3)
+            rows.append(S)
+        S = np.vstack(rows)
+        v = np.concatenate([y[s_vr], y[s_vo]])
+        Minv_St = np.linalg.solve(Mbar, S.T)
+        dv = -Minv_St @ np.linalg.solve(S @ Minv_St, S @ v)
+        ke0 = 0.5 * float(v @ Mbar @ v)
+        v = v + dv
+        y[s_vr] = v[:n]
+        y[s_vo] = v[n:]
+        return ke0 - 0.5 * float(v @ Mbar @ v)
+
+    # ------------------------------------------------------------------ guards
+    def _guard(self, t, y, sol):
+        sys = self.system
+        if not np.all(np.isfinite(y)):
+            bad = int(np.flatnonzero(~np.isfinite(y))[0])
+            raise _Stop(f"diverged at t = {t:.6g} s: state component {bad} is {y[bad]!r}")
+        if sys.finger is None:
+            return
+        R = sys.finger.tip.R
+        if not 0.0 < sol.d < R:
+            raise _Stop(f"stopped at t = {t:.6g} s: tip distance d = {sol.d:.6g} m outside (0, R = {R} m)")
+        N_c = sol.F_c[3]
+        if not N_c > 0.0:
+            raise _Stop(f"tip lift-off at t = {t:.6g} s: normal force N_c = {N_c:.6g} N <= 0")
+        q_o = y[self._sl[2]]
+        p = sol.terms.p_tip
+        c, s = math.cos(q_o[2]), math.sin(q_o[2])
+        dx, dy = p[0] - q_o[0], p[1] - q_o[1]
+        xl, yl = c * dx + s * dy, -s * dx + c * dy
+        if abs(xl) > 0.5 * sys.obj.a or abs(yl) > 0.5 * sys.obj.b:
+            raise _Stop(
+                f"stopped at t = {t:.6g} s: the contact centre left the object's top face "
+                f"(at {xl:.4g}, {yl:.4g} m in the object frame; face is {sys.obj.a} x {sys.obj.b} m)"
+            )
+
+    # ------------------------------------------------------------------ main loop
+    def run(self, x0: InitialState, dt: float, t_end: float, progress: bool = False) -> RunResult:
+        """Integrate from x0 on the grid t_k = k dt up to t_end.
+
+        Args:
+            x0: start state.
+            dt: step [s] (> 0).
+            t_end: end time [s] (> 0).
+            progress: show a tqdm progress bar.
+        """
+        dt = _check_positive("dt [s]", dt)
+        t_end = _check_positive("t_end [s]", t_end)
+        if dt > t_end:
+            raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
+        n_steps = int(round(t_end / dt))
+        if abs(n_steps * dt - t_end) > 1e-9 * t_end:
+            n_steps = int(math.ceil(t_end / dt - 1e-9))
+        sys = self.system
+        n = self.n
+        if self.drive is not None:
+            self.drive.reset()
+            if hasattr(self.drive, "bind"):
+                self.drive.bind(sys.finger)
+        y = np.zeros(self.size)
+        s_qr, s_vr, s_qo, s_vo, s_e = self._sl
+        y[s_qr] = x0.q_r if n else 0.0
+        y[s_vr] = x0.v_r if n else 0.0
+        y[s_qo] = x0.q_o
+        y[s_vo] = x0.v_o
+        stuck = [bool(x0.stuck[0]) and n > 0, bool(x0.stuck[1])]
+        self._project(y, stuck)
+
+        N = n_steps + 1
+        rec = {
+            "t": np.zeros(N), "q": np.zeros((N, n + 1)), "v": np.zeros((N, n + 1)),
+            "q_o": np.zeros((N, 3)), "v_o": np.zeros((N, 3)), "x_des": np.full((N, 2), np.nan),
+            "F_c": np.zeros((N, 4)), "F_g": np.zeros((N, 4)), "tau": np.zeros((N, n)),
+            "delta_s": np.zeros(N), "N_des": np.full(N, np.nan),
+            "state_c": np.zeros(N, dtype=np.int8), "state_g": np.zeros(N, dtype=np.int8),
+            "B_c": np.full(N, np.nan), "B_g": np.zeros(N), "a_cmd": np.full((N, 3), np.nan),
+            "tip_acc": np.full((N, 3), np.nan), "s_c": np.zeros((N, 3)),
+            "lam_c": np.full(N, np.nan), "energy": np.zeros((N, 5)), "p_tip": np.zeros((N, 3)),
+        }
+        impulse_loss = 0.0
+        n_events = 0
+        n_reg = 0
+        status = "ok"
+        k_done = -1
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=n_steps, unit="step", desc="simulating", leave=False)
+        start = time.perf_counter()
+
+        def record(k, t, y, sol, out):
+            rec["t"][k] = t
+            rec["q_o"][k] = y[s_qo]
+            rec["v_o"][k] = y[s_vo]
+            rec["F_g"][k] = sol.F_g
+            rec["B_g"][k] = sol.B_g
+            rec["state_g"][k] = int(sol.state_g)
+            rec["energy"][k, :4] = y[s_e]
+            rec["energy"][k, 4] = impulse_loss
+            if n:
+                rec["q"][k, :n] = y[s_qr]
+                rec["q"][k, n] = sol.d
+                rec["v"][k, :n] = y[s_vr]
+                rec["v"][k, n] = sol.d_dot
+                rec["F_c"][k] = sol.F_c
+                rec["tau"][k] = sol.tau
+                s = sol.s_c
+                rec["s_c"][k] = s
+                rec["lam_c"][k] = sol.lam_c
+                rec["delta_s"][k] = math.sqrt(s[0] ** 2 + s[1] ** 2 + (sol.lam_c * s[2]) ** 2)
+                rec["state_c"][k] = int(sol.state_c)
+                rec["B_c"][k] = sol.B_c
+                rec["x_des"][k] = out.x_des
+                rec["N_des"][k] = out.N_des
+                rec["a_cmd"][k] = out.a
+                rec["tip_acc"][k] = sol.terms.J_t @ sol.qdd[:n] + sol.terms.Jt_dot_v
+                rec["p_tip"][k] = sol.terms.p_tip
+            else:
+                rec["state_c"][k] = int(ContactState.STATIONARY)
+
+        try:
+            t = 0.0
+            for k in range(n_steps + 1):
+                t = k * dt
+                sol, modes, fbars, out = self._eval(t, y, tuple(stuck))
+                n_reg += sol.regularised
+                self._guard(t, y, sol)
+                record(k, t, y, sol, out)
+                k_done = k
+                if k == n_steps:
+                    break
+                if self.drive is not None:
+                    self.drive.step_end(t, sol)
+                # integrate [t, t + dt] with event handling
+                t_loc, h_left = t, dt
+                for _ in range(MAX_EVENTS_PER_STEP + 1):
+                    frozen = (modes, fbars)
+                    y1 = self._rk4(t_loc, y, h_left, tuple(stuck), frozen)
+                    event = self._find_event(t_loc, y, y1, h_left, stuck, modes, frozen)
+                    if event is None:
+                        y = y1
+                        # contacts that were incipient now slide; stuck ones stay stuck
+                        for i in (0, 1):
+                            if modes[i] == INCIPIENT:
+                                stuck[i] = False
+                        break
+                    tau_ev, y_ev, which = event
+                    n_events += 1
+                    for i in (0, 1):
+                        if modes[i] == INCIPIENT:
+                            stuck[i] = False
+                    for i in which:
+                        stuck[i] = True
+                    y = y_ev
+                    impulse_loss += self._project(y, stuck)
+                    t_loc += tau_ev
+                    h_left -= tau_ev
+                    if h_left <= EVENT_TOL:
+                        break
+                    sol_e, modes, fbars, _ = self._eval(t_loc, y, tuple(stuck))
+                    n_reg += sol_e.regularised
+                if any(stuck):
+                    impulse_loss += self._project(y, stuck)
+                if bar is not None:
+                    bar.update(1)
+        except _Stop as stop:
+            status = str(stop)
+        except np.linalg.LinAlgError as exc:
+            status = f"stopped at t = {t:.6g} s: singular system ({exc})"
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = time.perf_counter() - start
+        m = k_done + 1
+        arrays = {key: val[:m] for key, val in rec.items()}
+        extra = {}
+        if self.drive is not None and hasattr(self.drive, "n_damped"):
+            extra["n_damped"] = int(self.drive.n_damped)
+        return RunResult(arrays, status, max(m - 1, 0), n_events, n_reg, wall, dt, t_end, extra)
+
+    def _find_event(self, t, y0, y1, h, stuck, modes, frozen):
+        """Earliest slip-to-stick event in (0, h]: (tau, y(tau), contacts) or None."""
+        s0 = self._slips(y0)
+        s1 = self._slips(y1)
+        cands = []
+        for i in (0, 1):
+            if modes[i] != SLIPPAGE or s0[i] is None:
+                continue
+            a0, a1 = s0[i], s1[i]
+            lam = s0[2 + i]
+            g1 = self._dot(a0, a1, lam)
+            if g1 <= 0.0 or math.sqrt(self._dot(a1, a1, lam)) < V_EPS:
+                cands.append(i)
+        if not cands:
+            return None
+        best = None
+        for i in cands:
+            a0 = s0[i]
+            lam = s0[2 + i]
+
+            def g(tau, a0=a0, lam=lam, i=i):
+                yt = self._rk4(t, y0, tau, tuple(stuck), frozen)
+                return self._dot(a0, self._slips(yt)[i], lam), yt
+
+            lo, g_lo = 0.0, self._dot(a0, a0, lam)
+            hi = h
+            g_hi, y_hi = g(hi)
+            side = 0
+            for _ in range(60):
+                if hi - lo <= EVENT_TOL:
+                    break
+                mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo) if g_lo != g_hi else 0.5 * (lo + hi)
+                if not lo < mid < hi:
+                    mid = 0.5 * (lo + hi)
+                g_mid, y_mid = g(mid)
+                if g_mid <= 0.0:
+                    hi, g_hi, y_hi = mid, g_mid, y_mid
+                    if side == -1:
+                        g_lo *= 0.5
+                    side = -1
+                else:
+                    lo, g_lo = mid, g_mid
+                    if side == 1:
+                        g_hi *= 0.5
+                    side = 1
+            if best is None or hi < best[0] - EVENT_TOL:
+                best = (hi, y_hi, [i])
+            elif abs(hi - best[0]) <= EVENT_TOL:
+                best[2].append(i)
+        return best

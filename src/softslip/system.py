@@ -1,0 +1,353 @@
+"""The coupled finger-object-ground system: Eq. 12 assembled as the linear system of Eq. 26.
+
+Unknowns (Eq. 26): ``x = [q'' (n+1), q_s'' (3), q_o'' (3), F_c (4), F_g (4)]``; rows:
+
+1. finger (n+1):   ``M q'' - (J^T + B K) F_c = B tau_0 - h``   (Eq. 12.1 with tau = tau_0 + K F_c)
+2. object (4):     ``M_o q_o'' + B_c F_c - F_g = -h_o``         (Eq. 12.2)
+3. contact (4):    ``J q'' - B q_s'' - G q_o'' = -J' q' + G' q_o'``  (Eq. 12.3)
+4. tip law (3):    ``beta_s1 q_s'' + B_s F_c = 0``               (Eq. 12.4, Table 1)
+5. ground law (3): ``beta_o1 q_o'' + B_o F_g = 0``               (Eq. 12.5, Table 1)
+
+``tau = tau_0 + K F_c`` lets a drive be a torque source (K = 0), the paper's controller solved in
+the same step as the plant (K = -J_c^T of the controller's model, Eq. 18), or a delayed-sensor
+controller (K = 0, tau_0 uses the previous F_c).
+
+Slip kinematics (model notes): ``G`` maps the object's rates to the velocity of its material point
+at the contact centre c, ``G = B_c^T B`` (power-consistent default, so that the friction power is
+``F_c . q_s'`` and friction never adds energy), or ``G = B`` (the paper's Eq. 11, which measures
+sliding against the object's COM velocity; kept as the ``"paper"`` option).
+
+The Table-1 procedure (:meth:`System.solve`): a contact with non-zero sliding velocity is in
+slippage. A contact at zero velocity is first assumed stationary; if its load ratio B >= 1 it is
+switched to incipient slip along its stationary wrench f_bar, and the other contact is re-tested.
+When both fail in the same solve, the contact with the larger B switches first (ties: the tip).
+With a same-step controller on an exact model both contacts stationary make Eq. 26 singular
+(the finger is a perfect position source; F_c cancels from the finger rows). Then, and only
+then, the stationary rows are regularised as ``q_s'' + eps W F = 0`` (eps = 1e-9, W =
+diag(1, 1, lambda^2)): the limit of a very stiff tangential compliance, whose forces give the
+direction f_bar and a B >> 1 that the procedure above resolves.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .contact import Contact, ContactState
+from .errors import ParameterError
+from .planar_object import PlanarObject
+from .robot.finger import Finger, FingerTerms
+
+STATIONARY, INCIPIENT, SLIPPAGE = (
+    ContactState.STATIONARY,
+    ContactState.INCIPIENT,
+    ContactState.SLIPPAGE,
+)
+REG_EPS = 1e-9
+SLIP_KINEMATICS = ("consistent", "paper")
+
+
+def _continued(s: np.ndarray, s_ref: np.ndarray | None, lam: float) -> np.ndarray:
+    """The sliding twist to feed the slippage law within one integration step.
+
+    Within a step the slippage hypothesis is continued smoothly through a reversal: once the
+    twist points against the step's reference twist s_ref (the twist at the step start), its
+    sign is flipped, so the friction wrench keeps opposing the original motion. This makes the
+    frozen-mode dynamics smooth across the zero crossing, so that RK4 and the event locator see
+    the true crossing instead of a chattering friction direction. The located event then ends the
+    slippage (softslip.simulator).
+    """
+    if s_ref is None:
+        return s
+    dot = s[0] * s_ref[0] + s[1] * s_ref[1] + lam * lam * s[2] * s_ref[2]
+    if dot < 0.0:
+        return -s
+    if dot == 0.0 and not (s[0] or s[1] or s[2]):
+        return s_ref
+    return s
+
+
+@dataclass
+class Solution:
+    """Everything one solve of Eq. 26 gives at one state.
+
+    Attributes:
+        qdd: (n+1,) [q_r'', d''];  qsdd: (3,) sliding accelerations at the tip;
+        qodd: (3,) object accelerations;  F_c: (4,) wrench on the finger [N, N m];
+        F_g: (4,) wrench on the object from the ground;  tau: (n,) joint torques [N m];
+        s_c: (3,) tip sliding twist [m/s, m/s, rad/s];  s_g: (3,) object sliding twist;
+        lam_c, lam_g: lambda of each contact [m];  mu_c, mu_g: friction coefficients;
+        B_c, B_g: load ratios of Table 1;  state_c, state_g: contact states;
+        terms: the finger terms of this state;  d, d_dot: tip distance to the plane and rate.
+    """
+
+    qdd: np.ndarray
+    qsdd: np.ndarray
+    qodd: np.ndarray
+    F_c: np.ndarray
+    F_g: np.ndarray
+    tau: np.ndarray
+    s_c: np.ndarray
+    s_g: np.ndarray
+    lam_c: float
+    lam_g: float
+    mu_c: float
+    mu_g: float
+    B_c: float
+    B_g: float
+    state_c: ContactState
+    state_g: ContactState
+    d: float = 0.0
+    d_dot: float = 0.0
+    terms: FingerTerms | None = None
+    regularised: bool = False
+
+
+@dataclass
+class System:
+    """Finger (optional), object, ground: what a scenario builds and a simulator steps.
+
+    Attributes:
+        obj: the planar object.
+        ground: the object/ground contact (lambda_g fixed, mu possibly a field).
+        finger: the soft finger, or None for an object alone on the ground.
+        tip: the tip/object contact (lambda from the tip's disc), None without a finger.
+        slip_kinematics: "consistent" (default) or "paper" (Eq. 11).
+    """
+
+    obj: PlanarObject
+    ground: Contact
+    finger: Finger | None = None
+    tip: Contact | None = None
+    slip_kinematics: str = "consistent"
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.slip_kinematics not in SLIP_KINEMATICS:
+            raise ParameterError(
+                f"slip_kinematics must be one of {SLIP_KINEMATICS}, got {self.slip_kinematics!r}"
+            )
+        if (self.finger is None) != (self.tip is None):
+            raise ParameterError("a finger needs a tip contact and a tip contact needs a finger")
+        n = self.finger.n if self.finger is not None else -1
+        self.n = n
+        size = n + 15 if self.finger is not None else 7
+        self._A = np.zeros((size, size))
+        self._b = np.zeros(size)
+        self.plane_z = self.obj.W
+
+    # ------------------------------------------------------------------ kinematics
+    def finger_terms(self, q_r: np.ndarray, v_r: np.ndarray) -> tuple[FingerTerms, float, float]:
+        """Finger terms with d, d' taken from the contact constraint z_c = W (Eq. 12.3, row 4)."""
+        finger = self.finger
+        assert finger is not None
+        t = finger.compute(q_r, v_r, plane_z=self.plane_z)
+        return t, t.d, t.d_dot
+
+    def G(self, q_o: np.ndarray, p_c: np.ndarray) -> np.ndarray:
+        """(3, 3) map from q_o' to the object's twist at the contact centre."""
+        if self.slip_kinematics == "paper":
+            return np.eye(3)
+        g = np.eye(3)
+        g[0, 2] = q_o[1] - p_c[1]
+        g[1, 2] = p_c[0] - q_o[0]
+        return g
+
+    def tip_slip(self, terms: FingerTerms, v_r: np.ndarray, q_o: np.ndarray, v_o: np.ndarray):
+        """Sliding twist q_s' of the tip over the object (Eq. 11) [m/s, m/s, rad/s]."""
+        n = self.n
+        return terms.J[:3, :n] @ v_r - self.G(q_o, terms.p_tip) @ v_o
+
+    # ------------------------------------------------------------------ one solve
+    def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack):
+        """Build Eq. 26 for given contact hypotheses and solve it."""
+        obj, gnd = self.obj, self.ground
+        law_g = gnd.law
+        lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
+        mu_g = gnd.mu_at(q_o[1])
+        A, b = self._A, self._b
+        A.fill(0.0)
+        b.fill(0.0)
+        mode_c, mode_g = modes
+        fbar_c, fbar_g = fbars
+        if self.finger is None:
+            # object alone: unknowns [q_o'' (3), F_g (4)]; rows object (4), ground law (3)
+            A[:3, :3] = obj._M3
+            A[:4, 3:7] = -np.eye(4)
+            b[3] = -obj.weight
+            if mode_g == STATIONARY:
+                row = law_g.stationary()
+            elif mode_g == INCIPIENT:
+                row = law_g.incipient(fbar_g, mu_g, lam_g)
+            else:
+                row = law_g.slippage(_continued(v_o, fbar_g, lam_g), mu_g, lam_g)
+            A[4:7, 0:3] = row.beta_1 * np.eye(3)
+            A[4:7, 3:6] = row.beta_21 * np.eye(3)
+            A[4:7, 6] = row.beta_22
+            regularised = False
+            x = np.linalg.solve(A, b)
+            return x, None, lam_g, mu_g, regularised
+
+        terms, d, d_dot, s_c, Gm, lam_c, mu_c = t_pack
+        n = self.n
+        tip = self.tip
+        M, h, J = terms.M, terms.h, terms.J
+        iq, iqs, iqo, iFc, iFg = (
+            slice(0, n + 1), slice(n + 1, n + 4), slice(n + 4, n + 7),
+            slice(n + 7, n + 11), slice(n + 11, n + 15),
+        )
+        r1, r2, r3, r4, r5 = (
+            slice(0, n + 1), slice(n + 1, n + 5), slice(n + 5, n + 9),
+            slice(n + 9, n + 12), slice(n + 12, n + 15),
+        )
+        # 1. finger: M q'' - (J^T + B K) F_c = B tau0 - h
+        A[r1, iq] = M
+        JT = -J.T
+        JT[:n] -= K
+        A[r1, iFc] = JT
+        b[r1] = -h
+        b[:n] += tau0
+        # 2. object: M_o q_o'' + B_c F_c - F_g = -h_o
+        o = n + 1
+        A[o : o + 3, iqo] = obj._M3
+        A[o, n + 7] = A[o + 1, n + 8] = A[o + 2, n + 9] = A[o + 3, n + 10] = 1.0
+        A[o + 2, n + 7] = q_o[1] - terms.p_tip[1]
+        A[o + 2, n + 8] = terms.p_tip[0] - q_o[0]
+        A[r2, iFg] = -np.eye(4)
+        b[o + 3] = -obj.weight
+        # 3. contact: J q'' - B q_s'' - G q_o'' = -J' q' + G' q_o'
+        c0 = n + 5
+        A[r3, iq] = J
+        A[c0 : c0 + 3, iqs] = -np.eye(3)
+        A[c0 : c0 + 3, iqo] = -Gm
+        b[r3] = -terms.Jdot_v
+        if self.slip_kinematics == "consistent":
+            # d/dt of G: G[0,2] = y_o - y_c, G[1,2] = x_c - x_o, with c' = the tip centre's rate
+            pc_dot = terms.J_t[:2] @ v_r
+            b[c0] += (v_o[1] - pc_dot[1]) * v_o[2]
+            b[c0 + 1] += (pc_dot[0] - v_o[0]) * v_o[2]
+        # 4. tip law, 5. ground law
+        regularised = False
+        law_c = tip.law
+        for mode, fbar, law, lam, mu, s, rows, iacc, iF in (
+            (mode_c, fbar_c, law_c, lam_c, mu_c, s_c, r4, iqs, iFc),
+            (mode_g, fbar_g, law_g, lam_g, mu_g, v_o, r5, iqo, iFg),
+        ):
+            if mode == STATIONARY:
+                row = law.stationary()
+            elif mode == INCIPIENT:
+                row = law.incipient(fbar, mu, lam)
+            else:
+                row = law.slippage(_continued(s, fbar, lam), mu, lam)
+            r0 = rows.start
+            i0 = iacc.start
+            f0 = iF.start
+            for k in range(3):
+                A[r0 + k, i0 + k] = row.beta_1
+                A[r0 + k, f0 + k] = row.beta_21
+                A[r0 + k, f0 + 3] = row.beta_22[k]
+        if mode_c == STATIONARY and mode_g == STATIONARY and not np.any(JT[:n, :3]):
+            # perfect position source: regularise the stationary rows (see module docstring)
+            regularised = True
+            for r0, f0, lam in ((n + 9, n + 7, lam_c), (n + 12, n + 11, lam_g)):
+                A[r0, f0] = A[r0 + 1, f0 + 1] = REG_EPS
+                A[r0 + 2, f0 + 2] = REG_EPS * lam * lam
+        x = np.linalg.solve(A, b)
+        return x, terms, lam_g, mu_g, regularised
+
+    def solve(
+        self,
+        q_r: np.ndarray | None,
+        v_r: np.ndarray | None,
+        q_o: np.ndarray,
+        v_o: np.ndarray,
+        tau0: np.ndarray | None,
+        K: np.ndarray | None,
+        stuck: tuple[bool, bool],
+        frozen: tuple | None = None,
+        terms: FingerTerms | None = None,
+    ) -> tuple[Solution, tuple, tuple]:
+        """Run the Table-1 procedure (or reuse frozen hypotheses) and solve Eq. 26.
+
+        Args:
+            stuck: (tip, ground): whether each contact is at zero sliding velocity.
+            frozen: ((mode_c, mode_g), (fbar_c, fbar_g)) to reuse within an integration step.
+            terms: the finger terms at (q_r, v_r) if already computed (see finger_terms).
+
+        Returns:
+            (solution, modes, fbars).
+        """
+        if self.finger is not None:
+            if terms is None:
+                terms = self.finger_terms(q_r, v_r)[0]
+            d, d_dot = terms.d, terms.d_dot
+            Gm = self.G(q_o, terms.p_tip)
+            s_c = terms.J[:3, : self.n] @ v_r - Gm @ v_o
+            lam_c = self.tip.lam_of(d) if self.tip.lam is None else self.tip.lam
+            mu_c = self.tip.mu
+            t_pack = (terms, d, d_dot, s_c, Gm, lam_c, mu_c)
+        else:
+            t_pack = None
+            d = d_dot = 0.0
+            lam_c = mu_c = math.nan
+            s_c = np.zeros(3)
+        has_tip = self.finger is not None
+
+        def run(modes, fbars):
+            return self._assemble_and_solve(q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack)
+
+        def split(x):
+            n = self.n
+            if has_tip:
+                return (x[: n + 1], x[n + 1 : n + 4], x[n + 4 : n + 7], x[n + 7 : n + 11],
+                        x[n + 11 : n + 15])
+            return None, None, x[0:3], None, x[3:7]
+
+        lam_g = mu_g = 0.0
+        if frozen is not None:
+            modes, fbars = frozen
+            x, _, lam_g, mu_g, reg = run(modes, fbars)
+        else:
+            modes = [STATIONARY if stuck[0] else SLIPPAGE, STATIONARY if stuck[1] else SLIPPAGE]
+            if not has_tip:
+                modes[0] = SLIPPAGE
+            fbars = [None, None]
+            for _ in range(3):
+                x, _, lam_g, mu_g, reg = run(tuple(modes), tuple(fbars))
+                _, _, _, Fc, Fg = split(x)
+                ratios = {}
+                if has_tip and modes[0] == STATIONARY:
+                    ratios[0] = self.tip.law.load_ratio(Fc[:3], Fc[3], mu_c, lam_c)
+                if modes[1] == STATIONARY:
+                    ratios[1] = self.ground.law.load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
+                failing = [k for k, B in ratios.items() if not B < 1.0]
+                if not failing:
+                    break
+                k = max(failing, key=lambda i: (ratios[i], -i))
+                modes[k] = INCIPIENT
+                fbars[k] = (Fc if k == 0 else Fg)[:3].copy()
+            # a sliding contact keeps its start twist as the reference of the step (see _continued)
+            if has_tip and modes[0] == SLIPPAGE:
+                fbars[0] = s_c.copy()
+            if modes[1] == SLIPPAGE:
+                fbars[1] = np.array(v_o, dtype=float)
+            modes, fbars = tuple(modes), tuple(fbars)
+        qdd, qsdd, qodd, Fc, Fg = split(x)
+        if has_tip:
+            n = self.n
+            tau = tau0 + K @ Fc
+            B_c = self.tip.law.load_ratio(Fc[:3], Fc[3], mu_c, lam_c)
+        else:
+            tau = np.zeros(0)
+            B_c = math.nan
+            Fc = np.zeros(4)
+        B_g = self.ground.law.load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
+        sol = Solution(
+            qdd=qdd, qsdd=qsdd, qodd=qodd, F_c=Fc, F_g=Fg, tau=tau, s_c=s_c, s_g=v_o,
+            lam_c=lam_c, lam_g=lam_g, mu_c=mu_c, mu_g=mu_g, B_c=B_c, B_g=B_g,
+            state_c=modes[0], state_g=modes[1], d=d, d_dot=d_dot,
+            terms=t_pack[0] if t_pack else None, regularised=reg,
+        )
+        return sol, modes, fbars
