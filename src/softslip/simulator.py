@@ -87,6 +87,10 @@ class RunResult:
     def ok(self) -> bool:
         return self.status == "ok"
 
+    def extra_counts(self) -> dict:
+        """Scalar counters of ``extra`` (for summaries)."""
+        return {k: v for k, v in self.extra.items() if isinstance(v, (int, float))}
+
 
 class _Stop(Exception):
     pass
@@ -274,6 +278,7 @@ class Simulator:
             "lam_c": np.full(N, np.nan), "energy": np.zeros((N, 5)), "p_tip": np.zeros((N, 3)),
         }
         impulse_loss = 0.0
+        events: list[tuple[float, tuple[int, ...]]] = []
         n_events = 0
         n_reg = 0
         status = "ok"
@@ -343,6 +348,7 @@ class Simulator:
                         break
                     tau_ev, y_ev, which = event
                     n_events += 1
+                    events.append((t_loc + tau_ev, tuple(which)))
                     for i in (0, 1):
                         if modes[i] == INCIPIENT:
                             stuck[i] = False
@@ -370,7 +376,7 @@ class Simulator:
         wall = time.perf_counter() - start
         m = k_done + 1
         arrays = {key: val[:m] for key, val in rec.items()}
-        extra = {}
+        extra: dict = {"events": events}
         if self.drive is not None and hasattr(self.drive, "n_damped"):
             extra["n_damped"] = int(self.drive.n_damped)
         return RunResult(arrays, status, max(m - 1, 0), n_events, n_reg, wall, dt, t_end, extra)

@@ -55,7 +55,14 @@ class VisualGeometry:
 
 def _rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -96,7 +103,9 @@ class FingerVisual:
             try:
                 model, vmodel = pin.buildReducedModel(model, vmodel, ids, ref)
             except (RuntimeError, ValueError) as exc:
-                raise ReplayError(f"{urdf}: cannot lock joints {sorted(spec.locked_joints)}") from exc
+                raise ReplayError(
+                    f"{urdf}: cannot lock joints {sorted(spec.locked_joints)}"
+                ) from exc
         self.model = model
         self.visual_model = vmodel
         self.data = model.createData()
@@ -202,7 +211,7 @@ class FingerVisual:
                     parts.append(VisualPart("sphere", (r,), cap, rgba))
             return tuple(parts)
         warnings.warn(
-            f"{self.urdf}: visual geometry {gobj.name!r} of type {type(geom).__name__} is not drawn",
+            f"{self.urdf}: visual geometry {gobj.name!r} ({type(geom).__name__}) is not drawn",
             stacklevel=3,
         )
         return ()

@@ -45,7 +45,7 @@ class FingerSpec:
 
 @dataclass(frozen=True)
 class RoughRegion:
-    """A ground band of Eq. 28: friction ``mu`` where ``y_min < y < y_max`` (and optional x bounds)."""
+    """A ground band of Eq. 28: friction ``mu`` where ``y_min < y < y_max`` (optional x bounds)."""
 
     y_min: float
     y_max: float
@@ -112,7 +112,7 @@ class Run:
 
     @property
     def contact_radius(self) -> np.ndarray:
-        """Contact disc radius ``r = sqrt(R^2 - d^2)`` (0 where ``d >= R``: no contact), ``(n,)``."""
+        """Contact disc radius ``r = sqrt(R^2 - d^2)`` (0 where ``d >= R``: no contact)."""
         return np.sqrt(np.clip(self.scene.R**2 - self.d**2, 0.0, None))
 
     @property
@@ -189,7 +189,9 @@ def _parse_scene(path: Path, summary: dict[str, Any]) -> SceneSpec:
     if not urdf.is_absolute():
         urdf = (path.parent / urdf).resolve()
     if not urdf.is_file():
-        raise ReplayError(f"{path}: the finger URDF {urdf} (key 'scene.finger.urdf') does not exist")
+        raise ReplayError(
+            f"{path}: the finger URDF {urdf} (key 'scene.finger.urdf') does not exist"
+        )
     package_dirs = tuple(Path(p) for p in finger.get("package_dirs", [str(urdf.parent)]))
     joint_names = _get(path, summary, "scene.finger.joint_names", list)
     if not joint_names or not all(isinstance(j, str) for j in joint_names):
@@ -272,7 +274,9 @@ def _check_arrays(
         raise ReplayError(f"{path}: missing array(s) {', '.join(missing)}")
     t = arrays["t"]
     if t.ndim != 1 or t.shape[0] < 1:
-        raise ReplayError(f"{path}: array 't' must be 1-D with at least one sample, shape {t.shape}")
+        raise ReplayError(
+            f"{path}: array 't' must be 1-D with at least one sample, shape {t.shape}"
+        )
     n = t.shape[0]
     nq = len(scene.finger.joint_names)
     shapes = {"q": (n, nq + 1), "q_o": (n, 3), "x_des": (n, 2), "F_c": (n, 4), "state_c": (n,)}
@@ -291,7 +295,9 @@ def _check_arrays(
         bad = ~np.isfinite(arr)
         if bad.any():
             first = int(np.argwhere(bad)[0][0])
-            raise ReplayError(f"{path}: array {name!r} has non-finite values (first at sample {first})")
+            raise ReplayError(
+                f"{path}: array {name!r} has non-finite values (first at sample {first})"
+            )
     if n > 1 and not np.all(np.diff(out["t"]) > 0):
         raise ReplayError(f"{path}: array 't' is not strictly increasing")
     states = out["state_c"]

@@ -1,0 +1,147 @@
+"""From a scenario to a runnable setup: finger, object, contacts, controller and start state.
+
+Start state (model notes): the object at rest at the start of the desired path, theta_o = 0; the
+tip centred over the object's centre, pressing with N_c^ini, so d0 = d(N_ini) (Eq. 25); the
+finger at rest, placed by inverse kinematics from the scenario's ``ik_seed`` (elbow up for the
+paper's finger). Both contacts start at zero sliding velocity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .contact import Contact, FrictionRegion
+from .control import CirclePath, EllipsePath, Gains, LinePath, Path, SlipController
+from .errors import KinematicsError, ParameterError, ScenarioError
+from .ik import _newton, solve_tip_position
+from .planar_object import PlanarObject, load_object
+from .robot import Finger, load_finger
+from .robot.perturb import perturb_finger
+from .scenario import Scenario, resolve_model_path
+from .simulator import InitialState
+from .system import System
+from .tip import SoftTip
+
+
+@dataclass
+class Setup:
+    """Everything a run needs, built from one scenario."""
+
+    scenario: Scenario
+    system: System
+    controller: SlipController
+    x0: InitialState
+    path: Path
+    plant: Finger
+    nominal: Finger
+    dt: float
+    t_end: float
+
+
+def make_path(p: dict) -> Path:
+    """The desired path of a scenario's [path] table."""
+    if p["kind"] == "ellipse":
+        return EllipsePath(A=p["A"], B=p["B"], a=tuple(p["a"]))
+    if p["kind"] == "line":
+        return LinePath(p0=tuple(p["p0"]), p1=tuple(p["p1"]), duration=p["duration"])
+    return CirclePath(center=tuple(p["center"]), radius=p["radius"], phi0=p["phi0"],
+                      phi1=p["phi1"], duration=p["duration"])
+
+
+def _set_gravity(model: pin.Model, g: float) -> None:
+    model.gravity = pin.Motion(np.array([0.0, 0.0, -g]), np.zeros(3))
+
+
+def _scaled_object(obj: PlanarObject, scale: float) -> PlanarObject:
+    model = obj.model.copy()
+    j = model.njoints - 1
+    I = model.inertias[j]
+    model.inertias[j] = pin.Inertia(I.mass * scale, I.lever, I.inertia * scale)
+    return PlanarObject(model=model, a=obj.a, b=obj.b, W=obj.W, urdf_path=obj.urdf_path)
+
+
+def build(scenario: Scenario) -> Setup:
+    """Build the system, controller and start state of a scenario.
+
+    Raises:
+        ScenarioError, ModelError, KinematicsError: with a message naming the cause.
+    """
+    P = scenario.params
+    src = scenario.source
+    f, t, sim = P["finger"], P["tip"], P["sim"]
+    try:
+        tip = SoftTip(R=t["R"], c=t["c"], gamma=t["gamma"], k=t["k"], C_eq=t["C_eq"])
+    except ParameterError as exc:
+        raise ScenarioError(f"{src}: [tip] {exc}") from exc
+    source = resolve_model_path(f["urdf"], src) if f["urdf"] else f["robot"]
+    nominal = load_finger(
+        source, tip_frame=f["tip_frame"], tip=tip, base_xyz=f["base_xyz"], base_rpy=f["base_rpy"],
+        locked_joints=f["locked_joints"], n_actuated=f["n_actuated"],
+    )
+    _set_gravity(nominal.model, sim["g"])
+    plant = nominal
+    pl = P.get("plant")
+    if pl is not None and (pl["link_length_scale"] is not None or pl["link_mass_scale"] is not None):
+        n = nominal.n
+        ls = pl["link_length_scale"] if pl["link_length_scale"] is not None else [1.0] * n
+        ms = pl["link_mass_scale"] if pl["link_mass_scale"] is not None else [1.0] * n
+        try:
+            plant = perturb_finger(nominal, ls, ms)
+        except ParameterError as exc:
+            raise ScenarioError(f"{src}: [plant] {exc}") from exc
+    if len(f["ik_seed"]) != plant.n:
+        raise ScenarioError(
+            f"{src}: [finger] ik_seed = {f['ik_seed']} must have {plant.n} values "
+            f"(one per actuated joint: {plant.joint_names})"
+        )
+    obj = load_object(resolve_model_path(P["object"]["urdf"], src))
+    _set_gravity(obj.model, sim["g"])
+    obj = PlanarObject(obj.model, obj.a, obj.b, obj.W, obj.urdf_path)  # re-reads the weight
+    if pl is not None and pl["object_mass_scale"] != 1.0:
+        obj = _scaled_object(obj, pl["object_mass_scale"])
+
+    regions = [FrictionRegion(r["y_min"], r["y_max"], r["mu"]) for r in P["ground"]["regions"]]
+    ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions)
+    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c)
+    system = System(obj, ground, plant, tip_contact, slip_kinematics=sim["slip_kinematics"])
+
+    path = make_path(P["path"])
+    try:
+        path.check(sim["t_end"])
+    except ParameterError as exc:
+        raise ScenarioError(f"{src}: [path] {exc}") from exc
+    c = P["controller"]
+    p0 = path.evaluate(0.0)[0]
+    try:
+        d0 = tip.d_of_N(c["N_ini"])
+    except ParameterError as exc:
+        raise ScenarioError(f"{src}: [controller] N_ini: {exc}") from exc
+    target = np.array([p0[0], p0[1], obj.W + d0])
+    q0 = solve_tip_position(plant, target, np.asarray(f["ik_seed"], float))
+    check_path_reachable(plant, path, sim["t_end"], obj.W + d0, q0)
+    controller = SlipController(
+        path=path, N_ini=c["N_ini"],
+        gains=Gains(c["K_Tv"], c["K_Tp"], c["K_Nv"], c["K_Np"], c["K_s"]),
+        reading=c["reading"], model=None if plant is nominal else nominal,
+        K_post=c["K_post"], q_post=q0.copy(),
+    )
+    x0 = InitialState(q0, np.zeros(plant.n), np.array([p0[0], p0[1], 0.0]), np.zeros(3))
+    return Setup(scenario, system, controller, x0, path, plant, nominal, sim["dt"], sim["t_end"])
+
+
+def check_path_reachable(finger: Finger, path: Path, t_end: float, z: float, q0: np.ndarray,
+                         n: int = 60) -> None:
+    """Raise KinematicsError if the tip cannot follow the path at height z [m] (warm-started IK)."""
+    q = q0.copy()
+    for t in np.linspace(0.0, t_end, n):
+        p = path.evaluate(float(t))[0]
+        target = np.array([p[0], p[1], z])
+        q, res = _newton(finger, target, q, iters=60)
+        if res > 1e-6:
+            raise KinematicsError(
+                f"the desired path leaves the finger's workspace at t = {t:.3g} s: point "
+                f"{np.round(target, 4).tolist()} m is {res:.4g} m from the closest reachable tip position"
+            )

@@ -1,0 +1,151 @@
+"""``softslip replay DIR [--html FILE] [--fps F] [--duration-only] [--timeout S]``."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+
+from softslip.errors import ParameterError
+
+from .errors import ReplayError, ServerError
+from .live import LiveReplay
+from .run import load_run
+from .scene import DEFAULT_FPS, frame_times
+from .static import write_static_html
+
+PROG = "softslip replay"
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # type: ignore[override]
+        raise _UsageError(message)
+
+
+class _Terminated(BaseException):
+    """SIGTERM, turned into an exception so that ``finally`` blocks stop the server."""
+
+
+def _parser() -> _Parser:
+    p = _Parser(
+        prog=PROG,
+        description=(
+            "Replay a run folder (result.npz + summary.json) in meshcat: write a self-contained "
+            "HTML file (--html), or serve it live at http://127.0.0.1:PORT/static/ until Ctrl-C."
+        ),
+    )
+    p.add_argument("run_dir", metavar="DIR", help="run folder written by `softslip run`")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--html", metavar="FILE", help="write a static HTML replay to FILE and exit")
+    mode.add_argument(
+        "--duration-only",
+        action="store_true",
+        help="print the run's duration t[-1] - t[0] in seconds and exit",
+    )
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=DEFAULT_FPS,
+        metavar="F",
+        help=f"animation frames per second of run time (default {DEFAULT_FPS:g})",
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="live mode: stop after SECONDS instead of waiting for Ctrl-C",
+    )
+    p.add_argument(
+        "--port", type=int, default=None, help="live mode: HTTP port (default: any free)"
+    )
+    p.add_argument("--open", action="store_true", help="live mode: open the default web browser")
+    return p
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`_Terminated` (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):  # noqa: ARG001
+        raise _Terminated()
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _fail(message: str, code: int) -> int:
+    print(f"{PROG}: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return code
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``softslip replay`` with ``argv`` (the arguments after ``replay``); return the exit code.
+
+    0 on success, 2 with a one-line cause on stderr for bad input (usage, a bad run folder, a bad
+    value), 1 if the meshcat server fails, 130 after Ctrl-C, 143 after SIGTERM. Without ``--html``
+    or ``--duration-only`` it serves the replay live, prints its URL
+    (``http://127.0.0.1:PORT/static/``), and waits until Ctrl-C (or ``--timeout`` seconds); the
+    server never outlives the call.
+    """
+    try:
+        args = _parser().parse_args(argv)
+    except _UsageError as exc:
+        return _fail(str(exc), EXIT_BAD_INPUT)
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_BAD_INPUT
+    if not (math.isfinite(args.fps) and args.fps > 0):
+        return _fail(f"--fps must be a finite positive number, got {args.fps}", EXIT_BAD_INPUT)
+    if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout >= 0):
+        return _fail(f"--timeout must be a non-negative number, got {args.timeout}", EXIT_BAD_INPUT)
+    try:
+        with _sigterm_raises():
+            return _run(args)
+    except (ReplayError, ParameterError) as exc:
+        return _fail(str(exc), EXIT_BAD_INPUT)
+    except ServerError as exc:
+        return _fail(str(exc), EXIT_FAILURE)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted, viewer stopped", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except _Terminated:
+        print(f"{PROG}: terminated, viewer stopped", file=sys.stderr)
+        return EXIT_TERMINATED
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.duration_only:
+        run = load_run(args.run_dir)
+        print(f"{run.duration:.6g}")
+        return EXIT_OK
+    if args.html:
+        path = write_static_html(args.run_dir, args.html, fps=args.fps)
+        frames = frame_times(load_run(args.run_dir), args.fps).size
+        size_mb = path.stat().st_size / 1e6
+        print(f"wrote {path} ({size_mb:.2f} MB, {frames} frames at {args.fps:g} frames/s)")
+        return EXIT_OK
+    with LiveReplay(args.run_dir, port=args.port, fps=args.fps, open_browser=args.open) as live:
+        stop = f"for {args.timeout:g} s" if args.timeout is not None else "until Ctrl-C"
+        print(f"replay of {args.run_dir} at {live.url} (serving {stop})", flush=True)
+        live.wait(args.timeout)
+    return EXIT_OK

@@ -1,0 +1,123 @@
+"""The self-contained static HTML replay (opens from ``file://`` with no network, no server)."""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import html as html_lib
+import json
+import os
+import re
+import tempfile
+from pathlib import Path
+
+from .errors import ServerError
+from .run import Run, load_run
+from .scene import DEFAULT_FPS, animate, build_scene, frame_times
+from .server import MeshcatServer, connect
+
+# meshcat's static_html() embeds every scene command as an asynchronous data: URL fetch.
+_FETCH = re.compile(
+    r'fetch\("data:application/octet-binary;base64,(?P<b64>[A-Za-z0-9+/=]*)"\)\s*'
+    r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
+    r"\.then\(buffer => viewer\.handle_command_bytearray\(new Uint8Array\(buffer\)\)\);"
+)
+_VIEWER = 'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));'
+_DECODE = """
+function softslipCommand(b64) {
+    const text = atob(b64);
+    const bytes = new Uint8Array(text.length);
+    for (let i = 0; i < text.length; i++) { bytes[i] = text.charCodeAt(i); }
+    viewer.handle_command_bytearray(bytes);
+}
+"""
+
+
+def replay_metadata(run: Run, fps: float) -> dict[str, object]:
+    """What the page exposes as ``window.softslipReplay`` (for tests and curious users)."""
+    times = frame_times(run, fps)
+    return {
+        "scenario": run.scenario,
+        "duration": run.duration,
+        "fps": float(fps),
+        "frames": int(times.size),
+        "t0": float(run.t[0]),
+    }
+
+
+def finalize_html(page: str, run: Run, fps: float) -> str:
+    """Make meshcat's static page deterministic and label it.
+
+    The scene commands are run synchronously, in order, instead of through one asynchronous
+    ``fetch`` per command (all data stay inline: still no network), and a last script sets
+    ``window.softslipReplay`` (see :func:`replay_metadata`) with ``ready = true`` once every
+    command has run. If meshcat's page format is not recognised it is left as it is and
+    ``synchronous`` is ``false``.
+    """
+    count = len(_FETCH.findall(page))
+    synchronous = count > 0 and _VIEWER in page
+    if synchronous:
+        page = page.replace(_VIEWER, _VIEWER + _DECODE, 1)
+        page = _FETCH.sub(lambda m: f'softslipCommand("{m.group("b64")}");', page)
+    meta = dict(replay_metadata(run, fps), synchronous=synchronous, ready=True, commands=count)
+    script = f"<script>window.softslipReplay = {json.dumps(meta)};</script>\n"
+    title = html_lib.escape(f"softslip replay: {run.scenario}")
+    page = page.replace("<title>MeshCat</title>", f"<title>{title}</title>", 1)
+    head, sep, tail = page.rpartition("</body>")
+    return head + script + sep + tail if sep else page + script
+
+
+def write_static_html(run_dir: str | Path, html_path: str | Path, fps: float = DEFAULT_FPS) -> Path:
+    """Write a self-contained HTML replay of the run in ``run_dir`` to ``html_path``.
+
+    Loads the run (raising :class:`~softslip_viz.errors.ReplayError` before anything starts),
+    starts a private meshcat server bound to 127.0.0.1, builds the scene and the animation
+    (``fps`` frames per second of run time, default 30), asks the server for
+    ``static_html()``, and always shuts the server down. The file is written atomically
+    (a temporary file in the same folder, then ``os.replace``); missing parent folders are
+    created. The page embeds meshcat's viewer and all data and needs no network or server.
+    Returns the absolute path written.
+    """
+    run = load_run(run_dir)
+    frame_times(run, fps)  # validates fps before a server starts
+    target = Path(html_path).expanduser().resolve()
+    import zmq
+
+    with MeshcatServer() as server:
+        vis = connect(server.zmq_url)
+        try:
+            build_scene(vis, run)
+            animate(vis, run, fps)
+            page = vis.static_html()
+        except zmq.ZMQError as exc:
+            raise ServerError(f"the meshcat server stopped answering ({exc})") from exc
+        finally:
+            vis.window.close()
+    page = finalize_html(page, run, fps)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    _atomic_write(target, page.encode("utf-8"))
+    return target
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def decode_commands(page: str) -> list[bytes]:
+    """The msgpack scene commands embedded in a page written by :func:`write_static_html`."""
+    found = re.findall(r'softslipCommand\("([A-Za-z0-9+/=]*)"\)', page)
+    found += [m.group("b64") for m in _FETCH.finditer(page)]
+    return [base64.b64decode(b) for b in found]
