@@ -7,8 +7,8 @@ diagnostics (load ratios, energy integrals, commanded and achieved tip accelerat
 
 Reported peaks: the ellipsoidal friction direction is ill-conditioned as a sliding velocity goes
 to zero, so contact wrenches can show single-sample spikes at slip onset and at stick. Peak
-force/moment metrics (``peak_abs_M_c``, ``peak_N_c``) are taken after a centred running median
-of 5 samples (documented filter, :func:`despike`); the raw peaks are reported beside them with
+force/moment/torque metrics (``peak_abs_M_c``, ``peak_N_c``, ``peak_abs_tau``) are taken after a centred running median
+over 5 ms (5 samples at the default dt = 1 ms; documented filter, :func:`despike`); the raw peaks are reported beside them with
 the suffix ``_raw``. Speeds and positions are not filtered.
 """
 
@@ -31,7 +31,7 @@ RESULT_KEYS = (
     "state_c", "state_g",
 )
 SLIP_THRESHOLD = 1e-6  # m/s, slip_stop_time_s is the last time delta_s exceeds it
-MEDIAN_WIDTH = 5
+MEDIAN_WINDOW_S = 5e-3
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -63,8 +63,14 @@ def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
     atomic_write_bytes(path, buf.getvalue())
 
 
-def despike(x: np.ndarray, width: int = MEDIAN_WIDTH) -> np.ndarray:
-    """Centred running median of odd ``width`` (edges use the available samples)."""
+def median_width(dt: float) -> int:
+    """Odd number of samples that spans MEDIAN_WINDOW_S at step dt [s] (at least 1)."""
+    w = max(1, int(round(MEDIAN_WINDOW_S / dt)))
+    return w if w % 2 else w + 1
+
+
+def despike(x: np.ndarray, width: int = 5) -> np.ndarray:
+    """Centred running median of odd ``width`` samples (edges repeat the end values)."""
     x = np.asarray(x, dtype=float)
     if x.size < width:
         return x.copy()
@@ -91,6 +97,7 @@ def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float)
     ds = arrays["delta_s"]
     slipping = np.flatnonzero(ds > SLIP_THRESHOLD)
     k_peak = int(np.argmax(ds)) if ds.size else 0
+    w = median_width(float(t[1] - t[0])) if t.size > 1 else 1
     N_c = arrays["F_c"][:, 3]
     M_c = arrays["F_c"][:, 2]
     d = arrays["q"][:, -1]
@@ -109,12 +116,13 @@ def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float)
         "slip_stop_time_s": float(t[slipping[-1]]) if slipping.size else 0.0,
         "final_delta_s": float(ds[-1]),
         "final_N_c": float(N_c[-1]),
-        "peak_N_c": float(despike(N_c).max()),
+        "peak_N_c": float(despike(N_c, w).max()),
         "peak_N_c_raw": float(N_c.max()),
-        "peak_abs_tau": [float(x) for x in np.abs(tau).max(axis=0)] if tau.size else [],
+        "peak_abs_tau": [float(np.abs(despike(tau[:, j], w)).max()) for j in range(tau.shape[1])],
+        "peak_abs_tau_raw": [float(x) for x in np.abs(tau).max(axis=0)] if tau.size else [],
         "tip_compression_min_m": float((R - d).min()),
         "tip_compression_max_m": float((R - d).max()),
-        "peak_abs_M_c": float(np.abs(despike(M_c)).max()),
+        "peak_abs_M_c": float(np.abs(despike(M_c, w)).max()),
         "peak_abs_M_c_raw": float(np.abs(M_c).max()),
         "n_state_switches_c": int(np.count_nonzero(np.diff(arrays["state_c"].astype(int)))),
         "n_state_switches_g": int(np.count_nonzero(np.diff(arrays["state_g"].astype(int)))),

@@ -44,7 +44,9 @@ from .system import INCIPIENT, SLIPPAGE, STATIONARY, System
 
 EVENT_TOL = 1e-12
 V_EPS = 1e-14
-MAX_EVENTS_PER_STEP = 8
+MAX_SUBSTEPS = 400
+MIN_SUBSTEP = 1.0 / 256.0
+RESOLVED_COS2 = 0.81
 
 
 @dataclass
@@ -124,7 +126,9 @@ class Simulator:
         q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
         if sys.finger is not None:
             terms = sys.finger_terms(q_r, v_r)[0]
-            out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z)
+            s_c = sys.tip_slip(terms, v_r, q_o, v_o)
+            lam_c = sys.tip.lam_of(terms.d) if sys.tip.lam is None else sys.tip.lam
+            out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (s_c, lam_c))
             sol, modes, fbars = sys.solve(q_r, v_r, q_o, v_o, out.tau0, out.K, stuck, frozen, terms)
         else:
             out = None
@@ -280,6 +284,8 @@ class Simulator:
         impulse_loss = 0.0
         events: list[tuple[float, tuple[int, ...]]] = []
         n_events = 0
+        n_stick_tests = 0
+        n_substeps = 0
         n_reg = 0
         status = "ok"
         k_done = -1
@@ -332,38 +338,64 @@ class Simulator:
                 if k == n_steps:
                     break
                 if self.drive is not None:
-                    self.drive.step_end(t, sol)
-                # integrate [t, t + dt] with event handling
-                t_loc, h_left = t, dt
-                for _ in range(MAX_EVENTS_PER_STEP + 1):
+                    self.drive.step_start(t, sol)
+                # integrate [t, t + dt] with event handling and under-resolution checks
+                t_loc, h_left, h_try = t, dt, dt
+                for _ in range(MAX_SUBSTEPS):
+                    if h_left <= EVENT_TOL:
+                        break
+                    h = min(h_try, h_left)
                     frozen = (modes, fbars)
-                    y1 = self._rk4(t_loc, y, h_left, tuple(stuck), frozen)
-                    event = self._find_event(t_loc, y, y1, h_left, stuck, modes, frozen)
+                    y1 = self._rk4(t_loc, y, h, tuple(stuck), frozen)
+                    s0, s1 = self._slips(y), self._slips(y1)
+                    event = self._find_event(t_loc, y, h, stuck, modes, frozen, s0, s1)
                     if event is None:
+                        bad = self._under_resolved(modes, s0, s1)
+                        if bad:
+                            if h > dt * MIN_SUBSTEP:
+                                h_try = 0.5 * h
+                                n_substeps += 1
+                                continue
+                            stuck_now = self._stick_test(t_loc, y, stuck, bad)
+                            if stuck_now:
+                                n_stick_tests += 1
+                                events.append((t_loc, tuple(stuck_now)))
+                                for i in stuck_now:
+                                    stuck[i] = True
+                                impulse_loss += self._project(y, stuck)
+                                sol_e, modes, fbars, _ = self._eval(t_loc, y, tuple(stuck))
+                                continue
                         y = y1
-                        # contacts that were incipient now slide; stuck ones stay stuck
+                        t_loc += h
+                        h_left -= h
                         for i in (0, 1):
                             if modes[i] == INCIPIENT:
                                 stuck[i] = False
-                        break
-                    tau_ev, y_ev, which = event
-                    n_events += 1
-                    events.append((t_loc + tau_ev, tuple(which)))
-                    for i in (0, 1):
-                        if modes[i] == INCIPIENT:
-                            stuck[i] = False
-                    for i in which:
-                        stuck[i] = True
-                    y = y_ev
-                    impulse_loss += self._project(y, stuck)
-                    t_loc += tau_ev
-                    h_left -= tau_ev
-                    if h_left <= EVENT_TOL:
-                        break
-                    sol_e, modes, fbars, _ = self._eval(t_loc, y, tuple(stuck))
-                    n_reg += sol_e.regularised
+                    else:
+                        tau_ev, y_ev, which = event
+                        n_events += 1
+                        events.append((t_loc + tau_ev, tuple(which)))
+                        for i in (0, 1):
+                            if modes[i] == INCIPIENT:
+                                stuck[i] = False
+                        for i in which:
+                            stuck[i] = True
+                        y = y_ev
+                        impulse_loss += self._project(y, stuck)
+                        t_loc += tau_ev
+                        h_left -= tau_ev
+                    if h_left > EVENT_TOL:
+                        sol_e, modes, fbars, _ = self._eval(t_loc, y, tuple(stuck))
+                        n_reg += sol_e.regularised
+                else:
+                    raise _Stop(f"stopped at t = {t:.6g} s: more than {MAX_SUBSTEPS} sub-steps "
+                                "or events in one step (chattering contact)")
                 if any(stuck):
                     impulse_loss += self._project(y, stuck)
+                # the drive's memory (Phi, a delayed F_c) takes the grid solution of t_k only now,
+                # so that the torque recorded at t_k is the one applied over [t_k, t_k+1]
+                if self.drive is not None:
+                    self.drive.step_end(t, sol)
                 if bar is not None:
                     bar.update(1)
         except _Stop as stop:
@@ -376,15 +408,53 @@ class Simulator:
         wall = time.perf_counter() - start
         m = k_done + 1
         arrays = {key: val[:m] for key, val in rec.items()}
-        extra: dict = {"events": events}
+        extra: dict = {"events": events, "n_stick_tests": n_stick_tests,
+                       "n_substeps": n_substeps}
         if self.drive is not None and hasattr(self.drive, "n_damped"):
             extra["n_damped"] = int(self.drive.n_damped)
         return RunResult(arrays, status, max(m - 1, 0), n_events, n_reg, wall, dt, t_end, extra)
 
-    def _find_event(self, t, y0, y1, h, stuck, modes, frozen):
+    def _under_resolved(self, modes, s0, s1) -> list[int]:
+        """Sliding contacts whose twist the trial step did not resolve.
+
+        A slowly sliding contact is stiff: the friction direction has a gain mu N / |s'|, so its
+        time constant m_eff |s'| / (mu N) falls below any fixed step as |s'| -> 0, and explicit
+        stages make the direction swing. The trial step is taken as unresolved when the sliding
+        twist (continued through a reversal, see system._continued) turns by more than
+        acos(0.9) ~ 26 degrees, or changes by more than its own size, in the lambda metric.
+        """
+        bad = []
+        for i in (0, 1):
+            if modes[i] != SLIPPAGE or s0[i] is None:
+                continue
+            lam = s0[2 + i]
+            a0, a1 = s0[i], s1[i]
+            n0 = self._dot(a0, a0, lam)
+            n1 = self._dot(a1, a1, lam)
+            dot = self._dot(a0, a1, lam)
+            a1c = a1 if dot >= 0.0 else -a1
+            da = a1c - a0
+            if dot * dot < RESOLVED_COS2 * n0 * n1 or self._dot(da, da, lam) > n0:
+                bad.append(i)
+        return bad
+
+    def _stick_test(self, t, y, stuck, bad) -> list[int]:
+        """Contacts of ``bad`` that are stationary (Table 1, B < 1) once their slip is zeroed."""
+        out = []
+        for i in bad:
+            trial = list(stuck)
+            trial[i] = True
+            for j in out:
+                trial[j] = True
+            y_t = y.copy()
+            self._project(y_t, trial)
+            _, modes_t, _, _ = self._eval(t, y_t, tuple(trial))
+            if modes_t[i] == STATIONARY:
+                out.append(i)
+        return out
+
+    def _find_event(self, t, y0, h, stuck, modes, frozen, s0, s1):
         """Earliest slip-to-stick event in (0, h]: (tau, y(tau), contacts) or None."""
-        s0 = self._slips(y0)
-        s1 = self._slips(y1)
         cands = []
         for i in (0, 1):
             if modes[i] != SLIPPAGE or s0[i] is None:

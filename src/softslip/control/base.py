@@ -37,11 +37,17 @@ class Drive(ABC):
         """Restore the initial internal state before a run."""
 
     @abstractmethod
-    def output(self, t: float, q_r, v_r, q_o, v_o, terms, plane_z: float) -> DriveOutput:
-        """The torque map at time t [s] for the measured state."""
+    def output(self, t: float, q_r, v_r, q_o, v_o, terms, plane_z: float, slip) -> DriveOutput:
+        """The torque map at time t [s] for the measured state.
+
+        ``slip`` is (s_c, lambda_c): the tip's sliding twist and the current lambda_c [m].
+        """
+
+    def step_start(self, t: float, sol) -> None:
+        """Called with the grid solution at t_k before the step [t_k, t_k+1] is integrated."""
 
     def step_end(self, t: float, sol) -> None:
-        """Called once per accepted grid step with the solution at its start (updates memory)."""
+        """Called with the grid solution at t_k after the step [t_k, t_k+1] was integrated."""
 
 
 class ConstantTorque(Drive):
@@ -53,5 +59,5 @@ class ConstantTorque(Drive):
         self._nan2 = np.full(2, np.nan)
         self._nan3 = np.full(3, np.nan)
 
-    def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z) -> DriveOutput:
+    def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z, slip) -> DriveOutput:
         return DriveOutput(self.tau, self._K, self._nan3, self._nan2, float("nan"))

@@ -108,18 +108,23 @@ class SlipController(Drive):
         if self.model is None:
             self.model = plant
 
-    def N_des(self) -> float:
-        """Eq. 22 [N]."""
-        return self.N_ini + self.gains.K_s * self.Phi
+    @staticmethod
+    def delta_s(slip) -> float:
+        """Eq. 23: delta_s = sqrt(x_s'^2 + y_s'^2 + lambda_c^2 theta_s'^2) [m/s]."""
+        s, lam = slip
+        return math.sqrt(s[0] ** 2 + s[1] ** 2 + (lam * s[2]) ** 2)
 
-    def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z) -> DriveOutput:
+    def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z, slip) -> DriveOutput:
         g = self.gains
         model = self.model if self.model is not None else self._plant
         mt = terms if model is self._plant else model.compute(q_r, v_r, terms.d, terms.d_dot)
         x_des, xd_des, xdd_des = self.path.evaluate(t)
         a = np.empty(3)
         a[:2] = xdd_des + g.K_Tv * (xd_des - v_o[:2]) + g.K_Tp * (x_des - q_o[:2])
-        N_des = self.N_des()
+        # Phi(delta_s, t) = max over [0, t] (Eq. 22): the stored maximum of the grid points,
+        # combined with the current delta_s, so that Phi is a continuous function of the state
+        Phi = max(self.Phi, self.delta_s(slip))
+        N_des = self.N_ini + g.K_s * Phi
         d_des = model.tip.d_of_N(N_des)
         z_t = terms.p_tip[2]
         zd_t = terms.J_t[2] @ v_r
@@ -148,10 +153,12 @@ class SlipController(Drive):
             return DriveOutput(tau_ff, -Jc_T, a, x_des, N_des)
         return DriveOutput(tau_ff - Jc_T @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
 
-    def step_end(self, t: float, sol) -> None:
-        # Eq. 23: delta_s = |q_s'|_lambda_c; Phi is its running maximum
-        s = sol.s_c
-        delta_s = math.sqrt(s[0] ** 2 + s[1] ** 2 + (sol.lam_c * s[2]) ** 2)
+    def step_start(self, t: float, sol) -> None:
+        # the running maximum takes the grid point t_k (the stage values add the current delta_s)
+        delta_s = self.delta_s((sol.s_c, sol.lam_c))
         if delta_s > self.Phi:
             self.Phi = delta_s
+
+    def step_end(self, t: float, sol) -> None:
+        # the delayed sensor reads the wrench of t_k during [t_k+1, t_k+2]
         self.F_prev = sol.F_c.copy()

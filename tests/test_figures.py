@@ -1,0 +1,115 @@
+"""softslip.figures: the paper's Figs. 9-18 and the uncertainty bar chart are written as PNGs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from softslip import cli
+from softslip.figures import PAPER_FIGURES, RUN_FIGURES, paper_figures, run_figures, state_intervals
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory) -> Path:
+    """A real 0.2 s paper-s1 run (contact slips from the start, so shading is exercised)."""
+    out = tmp_path_factory.mktemp("run") / "paper-s1"
+    assert cli.main(["run", "paper-s1", "--t-end", "0.2", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def _study_json(path: Path) -> Path:
+    base = {"link_length_scale": [1.0, 1.0, 1.0], "link_mass_scale": [1.0, 1.0, 1.0],
+            "object_mass_scale": 1.0}
+    samples = [
+        {**base, "label": "random-00", "status": "ok", "peak_N_c": 2.7,
+         "max_tracking_error_m": 0.0064},
+        {**base, "label": "m_o+10%", "status": "ok", "peak_N_c": 2.9,
+         "max_tracking_error_m": 0.0071, "object_mass_scale": 1.1},
+        {**base, "label": "l2-10%", "status": "not run: inverse kinematics failed",
+         "peak_N_c": None, "max_tracking_error_m": None, "link_length_scale": [1.0, 0.9, 1.0]},
+    ]
+    path.write_text(json.dumps({"scenario": "paper-s3", "study": {"range": 0.1},
+                                "samples": samples}))
+    return path
+
+
+def _assert_png(path: Path) -> np.ndarray:
+    assert path.is_file(), path
+    assert path.read_bytes()[:8] == PNG_MAGIC, f"{path.name} is not a PNG"
+    img = imread(path)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100, img.shape
+    # a blank (single-colour) image has zero spread; drawn axes, lines and text do not
+    assert float(np.std(img[..., :3])) > 0.03, f"{path.name} looks blank"
+    return img
+
+
+def test_run_figures_writes_seven_pngs(short_run: Path, tmp_path: Path) -> None:
+    fig_dir = tmp_path / "figs"
+    paths = run_figures(short_run, fig_dir)
+    assert [p.name for p in paths] == list(RUN_FIGURES)
+    for p in paths:
+        img = _assert_png(p)
+        # dpi 120 at (6.4, 4) in: 768 x 480 px
+        assert abs(img.shape[1] - 768) <= 2 and abs(img.shape[0] - 480) <= 2, img.shape
+    # written atomically: no temporary files left behind
+    assert sorted(f.name for f in fig_dir.iterdir()) == sorted(RUN_FIGURES)
+
+
+def test_time_plots_shade_slippage(short_run: Path, tmp_path: Path) -> None:
+    """The short paper-s1 run slips (state 2) early: Fig. 9 has light-red shaded pixels."""
+    arrays = np.load(short_run / "result.npz")
+    assert np.any(arrays["state_c"] == 2)
+    img = _assert_png(run_figures(short_run, tmp_path)[0])[..., :3]
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    reddish = (r > 0.9) & (g > 0.75) & (g < 0.93) & (b > 0.75) & (b < 0.93) & (r - g > 0.05)
+    assert reddish.mean() > 0.05, "no slippage shading found"
+
+
+def test_paper_figures_writes_eleven_pngs(short_run: Path, tmp_path: Path) -> None:
+    study = _study_json(tmp_path / "study.json")
+    fig_dir = tmp_path / "paper"
+    s2 = {0.3: short_run, 0.1: short_run, 0.2: short_run}
+    paths = paper_figures(short_run, s2, study, fig_dir)
+    assert [p.name for p in paths] == list(PAPER_FIGURES)
+    assert len(paths) == 11
+    for p in paths:
+        _assert_png(p)
+    assert sorted(f.name for f in fig_dir.iterdir()) == sorted(PAPER_FIGURES)
+
+
+def test_paper_figures_without_study(short_run: Path, tmp_path: Path) -> None:
+    paths = paper_figures(short_run, {0.1: short_run}, None, tmp_path)
+    assert [p.name for p in paths] == list(PAPER_FIGURES[:-1])
+
+
+def test_uncertainty_figure_marks_failed_sample(short_run: Path, tmp_path: Path) -> None:
+    """The failed sample is drawn in red: the figure holds strongly red pixels."""
+    study = _study_json(tmp_path / "study.json")
+    path = paper_figures(short_run, {0.1: short_run}, study, tmp_path / "f")[-1]
+    img = _assert_png(path)[..., :3]
+    red = (img[..., 0] > 0.7) & (img[..., 1] < 0.35) & (img[..., 2] < 0.35)
+    assert red.sum() > 20, "failed sample not marked in red"
+    # all samples ok -> no red marks
+    data = json.loads(study.read_text())
+    for s in data["samples"]:
+        s.update(status="ok", peak_N_c=2.5, max_tracking_error_m=0.006)
+    study.write_text(json.dumps(data))
+    img = imread(paper_figures(short_run, {0.1: short_run}, study, tmp_path / "g")[-1])[..., :3]
+    red = (img[..., 0] > 0.7) & (img[..., 1] < 0.35) & (img[..., 2] < 0.35)
+    assert red.sum() < 5
+
+
+def test_state_intervals() -> None:
+    t = np.arange(8) * 0.1
+    state = np.array([2, 2, 1, 0, 0, 2, 2, 2])
+    assert state_intervals(t, state, 2) == [(0.0, pytest.approx(0.2)),
+                                            (pytest.approx(0.5), pytest.approx(0.7))]
+    assert state_intervals(t, state, 1) == [(pytest.approx(0.2), pytest.approx(0.3))]
+    assert state_intervals(t, np.zeros(8), 2) == []
+    assert state_intervals(np.array([]), np.array([]), 2) == []
