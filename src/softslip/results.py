@@ -6,10 +6,12 @@ diagnostics (load ratios, energy integrals, commanded and achieved tip accelerat
 (``os.replace``), so a failed or interrupted run never leaves a half-written file.
 
 Reported peaks: the ellipsoidal friction direction is ill-conditioned as a sliding velocity goes
-to zero, so contact wrenches can show single-sample spikes at slip onset and at stick. Peak
-force/moment/torque metrics (``peak_abs_M_c``, ``peak_N_c``, ``peak_abs_tau``) are taken after a centred running median
-over 5 ms (5 samples at the default dt = 1 ms; documented filter, :func:`despike`); the raw peaks are reported beside them with
-the suffix ``_raw``. Speeds and positions are not filtered.
+to zero, so the sampled contact wrench jitters over the last milliseconds before a stick
+(the sliding twist's direction is resolved by sub-steps, but the grid samples the wrench of a
+twist of a few 1e-5 m/s). The peak metrics (``peak_abs_M_c``, ``peak_N_c``, ``peak_abs_tau``)
+are the raw maxima of the grid samples, which converge with dt (tests/test_paper_scenarios.py);
+beside them the same peaks after a centred running median over 5 ms (:func:`despike`) are
+reported with the suffix ``_median5ms``, to show how much the jitter contributes.
 """
 
 from __future__ import annotations
@@ -116,14 +118,16 @@ def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float)
         "slip_stop_time_s": float(t[slipping[-1]]) if slipping.size else 0.0,
         "final_delta_s": float(ds[-1]),
         "final_N_c": float(N_c[-1]),
-        "peak_N_c": float(despike(N_c, w).max()),
-        "peak_N_c_raw": float(N_c.max()),
-        "peak_abs_tau": [float(np.abs(despike(tau[:, j], w)).max()) for j in range(tau.shape[1])],
-        "peak_abs_tau_raw": [float(x) for x in np.abs(tau).max(axis=0)] if tau.size else [],
+        "peak_N_c": float(N_c.max()),
+        "peak_N_c_median5ms": float(despike(N_c, w).max()),
+        "peak_abs_tau": [float(x) for x in np.abs(tau).max(axis=0)] if tau.size else [],
+        "peak_abs_tau_median5ms": [
+            float(np.abs(despike(tau[:, j], w)).max()) for j in range(tau.shape[1])
+        ],
         "tip_compression_min_m": float((R - d).min()),
         "tip_compression_max_m": float((R - d).max()),
-        "peak_abs_M_c": float(np.abs(despike(M_c, w)).max()),
-        "peak_abs_M_c_raw": float(np.abs(M_c).max()),
+        "peak_abs_M_c": float(np.abs(M_c).max()),
+        "peak_abs_M_c_median5ms": float(np.abs(despike(M_c, w)).max()),
         "n_state_switches_c": int(np.count_nonzero(np.diff(arrays["state_c"].astype(int)))),
         "n_state_switches_g": int(np.count_nonzero(np.diff(arrays["state_g"].astype(int)))),
     }

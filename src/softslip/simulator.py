@@ -40,6 +40,7 @@ import numpy as np
 from .contact import ContactState
 from .control.base import Drive
 from .errors import ParameterError
+from .robot.finger import FingerTerms
 from .system import INCIPIENT, SLIPPAGE, STATIONARY, System
 
 EVENT_TOL = 1e-12
@@ -121,6 +122,13 @@ class Simulator:
 
     # ------------------------------------------------------------------ evaluation
     def _eval(self, t: float, y: np.ndarray, stuck, frozen=None):
+        if frozen is None and self._cache is not None:
+            c_t, c_y, c_stuck, c_version, result = self._cache
+            self._cache = None
+            if c_t == t and c_stuck == tuple(stuck) and c_version == self._drive_version() and (
+                np.array_equal(c_y, y)
+            ):
+                return result
         sys = self.system
         s_qr, s_vr, s_qo, s_vo, _ = self._sl
         q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
@@ -133,7 +141,78 @@ class Simulator:
         else:
             out = None
             sol, modes, fbars = sys.solve(None, None, q_o, v_o, None, None, stuck, frozen)
+        if frozen is None and isinstance(stuck, list):
+            # Table 1 may find a contact of exactly zero twist stationary: keep the flags in step
+            for i in (0, 1):
+                if modes[i] == STATIONARY and (i == 1 or self.n):
+                    stuck[i] = True
         return sol, modes, fbars, out
+
+    def _drive_version(self) -> int:
+        return getattr(self.drive, "version", 0) if self.drive is not None else 0
+
+    def _load_ratios(self, sol, modes) -> float:
+        """The largest Table-1 load ratio B over the stationary contacts of a solution."""
+        B = -math.inf
+        if modes[0] == STATIONARY and self.n:
+            B = max(B, sol.B_c)
+        if modes[1] == STATIONARY:
+            B = max(B, sol.B_g)
+        return B
+
+    def _stick_to_slip(self, t, y0, y1, h, stuck, modes, frozen, last, held):
+        """Locate a stationary contact's load ratio B crossing 1 inside (0, h].
+
+        Returns (tau, y(tau), projection loss) with B >= 1 at tau, or None (y1 is then valid;
+        when it ends the grid step its solution is cached for the next grid solve).
+        """
+        if STATIONARY not in modes:
+            return None
+        sol1, m1, f1, out1 = self._eval(t + h, y1, tuple(stuck), frozen)
+        if self._load_ratios(sol1, modes) < 1.0:
+            if last:
+                fb = (sol1.s_c.copy() if m1[0] == SLIPPAGE and self.n else None,
+                      sol1.s_g.copy() if m1[1] == SLIPPAGE else None)
+                if all(m != INCIPIENT for m in m1):
+                    if sol1.terms is not None:
+                        sol1.terms = FingerTerms(**{
+                            k: (v.copy() if isinstance(v, np.ndarray) else v)
+                            for k, v in vars(sol1.terms).items()
+                        })
+                    self._cache = (t + h, y1.copy(), tuple(stuck), self._drive_version(),
+                                   (sol1, m1, fb, out1))
+            return None
+
+        def g(tau):
+            yt = self._rk4(t, y0, tau, tuple(stuck), frozen)
+            loss = self._project(yt, held)
+            sol, _, _, _ = self._eval(t + tau, yt, tuple(stuck), frozen)
+            return 1.0 - self._load_ratios(sol, modes), yt, loss
+
+        lo, g_lo = 0.0, 1.0 - self._load_ratios(self._eval(t, y0, tuple(stuck), frozen)[0], modes)
+        hi = h
+        g_hi, y_hi, loss_hi = g(hi)
+        if g_lo <= 0.0:
+            return None  # already at the limit at the start: Table 1 handles it there
+        side = 0
+        for _ in range(60):
+            if hi - lo <= EVENT_TOL:
+                break
+            mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo) if g_lo != g_hi else 0.5 * (lo + hi)
+            if not lo < mid < hi:
+                mid = 0.5 * (lo + hi)
+            g_mid, y_mid, loss_mid = g(mid)
+            if g_mid <= 0.0:
+                hi, g_hi, y_hi, loss_hi = mid, g_mid, y_mid, loss_mid
+                if side == -1:
+                    g_lo *= 0.5
+                side = -1
+            else:
+                lo, g_lo = mid, g_mid
+                if side == 1:
+                    g_hi *= 0.5
+                side = 1
+        return hi, y_hi, loss_hi
 
     def _deriv(self, t, y, stuck, frozen):
         sol, _, _, _ = self._eval(t, y, stuck, frozen)
@@ -286,6 +365,8 @@ class Simulator:
         n_events = 0
         n_stick_tests = 0
         n_substeps = 0
+        n_slip_events = 0
+        self._cache = None
         n_reg = 0
         status = "ok"
         k_done = -1
@@ -330,7 +411,7 @@ class Simulator:
             t = 0.0
             for k in range(n_steps + 1):
                 t = k * dt
-                sol, modes, fbars, out = self._eval(t, y, tuple(stuck))
+                sol, modes, fbars, out = self._eval(t, y, stuck)
                 n_reg += sol.regularised
                 self._guard(t, y, sol)
                 record(k, t, y, sol, out)
@@ -348,14 +429,14 @@ class Simulator:
                     frozen = (modes, fbars)
                     y1 = self._rk4(t_loc, y, h, tuple(stuck), frozen)
                     s0, s1 = self._slips(y), self._slips(y1)
+                    bad = self._under_resolved(modes, s0, s1)
+                    if bad and h > dt * MIN_SUBSTEP:
+                        h_try = 0.5 * h
+                        n_substeps += 1
+                        continue
                     event = self._find_event(t_loc, y, h, stuck, modes, frozen, s0, s1)
                     if event is None:
-                        bad = self._under_resolved(modes, s0, s1)
                         if bad:
-                            if h > dt * MIN_SUBSTEP:
-                                h_try = 0.5 * h
-                                n_substeps += 1
-                                continue
                             stuck_now = self._stick_test(t_loc, y, stuck, bad)
                             if stuck_now:
                                 n_stick_tests += 1
@@ -363,14 +444,28 @@ class Simulator:
                                 for i in stuck_now:
                                     stuck[i] = True
                                 impulse_loss += self._project(y, stuck)
-                                sol_e, modes, fbars, _ = self._eval(t_loc, y, tuple(stuck))
+                                sol_e, modes, fbars, _ = self._eval(t_loc, y, stuck)
                                 continue
-                        y = y1
-                        t_loc += h
-                        h_left -= h
-                        for i in (0, 1):
-                            if modes[i] == INCIPIENT:
-                                stuck[i] = False
+                        # contacts held stationary over the step keep exactly zero slip
+                        held = [stuck[i] and modes[i] == STATIONARY for i in (0, 1)]
+                        loss = self._project(y1, held)
+                        crossing = self._stick_to_slip(t_loc, y, y1, h, stuck, modes, frozen,
+                                                       last=h_left - h <= EVENT_TOL, held=held)
+                        if crossing is not None:
+                            tau_ev, y_ev, loss = crossing
+                            n_slip_events += 1
+                            y = y_ev
+                            t_loc += tau_ev
+                            h_left -= tau_ev
+                            impulse_loss += loss
+                        else:
+                            y = y1
+                            t_loc += h
+                            h_left -= h
+                            impulse_loss += loss
+                            for i in (0, 1):
+                                if modes[i] == INCIPIENT:
+                                    stuck[i] = False
                     else:
                         tau_ev, y_ev, which = event
                         n_events += 1
@@ -385,13 +480,11 @@ class Simulator:
                         t_loc += tau_ev
                         h_left -= tau_ev
                     if h_left > EVENT_TOL:
-                        sol_e, modes, fbars, _ = self._eval(t_loc, y, tuple(stuck))
+                        sol_e, modes, fbars, _ = self._eval(t_loc, y, stuck)
                         n_reg += sol_e.regularised
                 else:
                     raise _Stop(f"stopped at t = {t:.6g} s: more than {MAX_SUBSTEPS} sub-steps "
                                 "or events in one step (chattering contact)")
-                if any(stuck):
-                    impulse_loss += self._project(y, stuck)
                 # the drive's memory (Phi, a delayed F_c) takes the grid solution of t_k only now,
                 # so that the torque recorded at t_k is the one applied over [t_k, t_k+1]
                 if self.drive is not None:
@@ -409,7 +502,7 @@ class Simulator:
         m = k_done + 1
         arrays = {key: val[:m] for key, val in rec.items()}
         extra: dict = {"events": events, "n_stick_tests": n_stick_tests,
-                       "n_substeps": n_substeps}
+                       "n_substeps": n_substeps, "n_stick_to_slip_events": n_slip_events}
         if self.drive is not None and hasattr(self.drive, "n_damped"):
             extra["n_damped"] = int(self.drive.n_damped)
         return RunResult(arrays, status, max(m - 1, 0), n_events, n_reg, wall, dt, t_end, extra)

@@ -310,7 +310,10 @@ class System:
             modes, fbars = frozen
             x, _, lam_g, mu_g, reg = run(modes, fbars)
         else:
-            modes = [STATIONARY if stuck[0] else SLIPPAGE, STATIONARY if stuck[1] else SLIPPAGE]
+            # a contact is at zero velocity if flagged so, or if its twist is exactly zero
+            zero_c = stuck[0] or not (s_c[0] or s_c[1] or s_c[2])
+            zero_g = stuck[1] or not (v_o[0] or v_o[1] or v_o[2])
+            modes = [STATIONARY if zero_c else SLIPPAGE, STATIONARY if zero_g else SLIPPAGE]
             if not has_tip:
                 modes[0] = SLIPPAGE
             fbars = [None, None]

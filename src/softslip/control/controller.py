@@ -99,6 +99,7 @@ class SlipController(Drive):
     def reset(self) -> None:
         self.Phi = 0.0
         self.F_prev = np.zeros(4)
+        self.version = 0
         self.n_damped = 0
         self._plant: Finger | None = None
 
@@ -162,3 +163,5 @@ class SlipController(Drive):
     def step_end(self, t: float, sol) -> None:
         # the delayed sensor reads the wrench of t_k during [t_k+1, t_k+2]
         self.F_prev = sol.F_c.copy()
+        if self.reading == "delayed":
+            self.version += 1  # outputs changed: cached solutions are stale
