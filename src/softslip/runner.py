@@ -13,7 +13,7 @@ import numpy as np
 
 from .build import Setup, build
 from .results import atomic_write_text, compute_metrics, software_versions, write_run
-from .scenario import Scenario, validate
+from .scenario import Scenario, _strip_none, validate
 from .simulator import RunResult, Simulator
 
 
@@ -59,7 +59,8 @@ def run_setup(setup: Setup, out_dir: Path | None = None, progress: bool = False)
     stuck_c = arrays["state_c"] == 0
     residual = float(np.abs(arrays["delta_s"][stuck_c]).max()) if stuck_c.any() else 0.0
     arrays["delta_s"][stuck_c] = 0.0
-    metrics = compute_metrics(arrays, setup.path, setup.t_end, setup.plant.tip.R)
+    metrics = (compute_metrics(arrays, setup.path, setup.t_end, setup.plant.tip.R)
+               if arrays["t"].size >= 2 else {})
     summary = {
         "scenario": setup.scenario.name,
         "description": setup.scenario.params.get("description", ""),
@@ -149,7 +150,7 @@ def run_study(scenario: Scenario, out_dir: Path, progress: bool = False) -> dict
         raw["name"] = f"{scenario.name}/{sample['label']}"
         raw["plant"] = {k: sample[k] for k in ("link_length_scale", "link_mass_scale",
                                                "object_mass_scale")}
-        sub = validate(raw, scenario.source)
+        sub = validate(_strip_none(raw), scenario.source)
         t0 = time.perf_counter()
         try:
             run = run_scenario(sub, out_dir / "samples" / sample["label"])

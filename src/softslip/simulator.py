@@ -25,8 +25,9 @@ while step-boundary stick-to-slip and the running maximum Phi (held per step) ma
 closed-loop run first order (tests measure it). The open-loop finger with the damper C_eq is stiff
 (time constant ~ m_eff / C_eq): use dt <= 1e-4 s there.
 
-Failure stops (status, never a silent NaN): non-finite state, d outside (0, R), tip lift-off
-(N_c <= 0), the contact centre leaving the object's top face.
+Failure stops (status, never a silent NaN): non-finite state, d outside (0, R), the tip
+bottoming out (contact radius above 0.99 R, where the power law of Eq. 8 no longer describes a
+hemisphere), tip lift-off (N_c <= 0), the contact centre leaving the object's top face.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ V_EPS = 1e-14
 MAX_SUBSTEPS = 400
 MIN_SUBSTEP = 1.0 / 256.0
 RESOLVED_COS2 = 0.81
+R_BOTTOM_OUT = 0.99  # contact radius / R beyond which the hemisphere is flattened
 
 
 @dataclass
@@ -134,6 +136,10 @@ class Simulator:
         q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
         if sys.finger is not None:
             terms = sys.finger_terms(q_r, v_r)[0]
+            if not 0.0 < terms.d < sys.finger.tip.R:
+                what = "lifted off (d >= R)" if terms.d >= sys.finger.tip.R else "d <= 0"
+                raise _Stop(f"stopped near t = {t:.6g} s: the tip {what}: d = {terms.d:.6g} m, "
+                            f"valid range (0, R = {sys.finger.tip.R} m)")
             s_c = sys.tip_slip(terms, v_r, q_o, v_o)
             lam_c = sys.tip.lam_of(terms.d) if sys.tip.lam is None else sys.tip.lam
             out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (s_c, lam_c))
@@ -303,6 +309,12 @@ class Simulator:
         R = sys.finger.tip.R
         if not 0.0 < sol.d < R:
             raise _Stop(f"stopped at t = {t:.6g} s: tip distance d = {sol.d:.6g} m outside (0, R = {R} m)")
+        r_ratio = math.sqrt(max(R * R - sol.d * sol.d, 0.0)) / R
+        if r_ratio > R_BOTTOM_OUT:
+            raise _Stop(
+                f"stopped at t = {t:.6g} s: tip bottomed out: contact radius r = {r_ratio:.4f} R "
+                f"(d = {sol.d:.4g} m), beyond the power law's range (N_c = {sol.F_c[3]:.4g} N)"
+            )
         N_c = sol.F_c[3]
         if not N_c > 0.0:
             raise _Stop(f"tip lift-off at t = {t:.6g} s: normal force N_c = {N_c:.6g} N <= 0")

@@ -22,8 +22,10 @@ slippage. A contact at zero velocity is first assumed stationary; if its load ra
 switched to incipient slip along its stationary wrench f_bar, and the other contact is re-tested.
 When both fail in the same solve, the contact with the larger B switches first (ties: the tip).
 With a same-step controller on an exact model both contacts stationary make Eq. 26 singular
-(the finger is a perfect position source; F_c cancels from the finger rows). Then, and only
-then, the stationary rows are regularised as ``q_s'' + eps W F = 0`` (eps = 1e-9, W =
+(the finger is a perfect position source; F_c cancels from the finger rows, or nearly so, to
+a relative 1e-9, when the model errs only in masses or in lengths that J does not see), or
+badly conditioned (condition number above 1e12, when a length error leaves F_c in only some
+finger rows). Then, and only then, the stationary rows are regularised as ``q_s'' + eps W F = 0`` (eps = 1e-9, W =
 diag(1, 1, lambda^2)): the limit of a very stiff tangential compliance, whose forces give the
 direction f_bar and a B >> 1 that the procedure above resolves.
 """
@@ -46,6 +48,8 @@ STATIONARY, INCIPIENT, SLIPPAGE = (
     ContactState.SLIPPAGE,
 )
 REG_EPS = 1e-9
+DECOUPLED_TOL = 1e-9
+COND_MAX = 1e12
 SLIP_KINEMATICS = ("consistent", "paper")
 
 
@@ -248,12 +252,18 @@ class System:
                 A[r0 + k, i0 + k] = row.beta_1
                 A[r0 + k, f0 + k] = row.beta_21
                 A[r0 + k, f0 + 3] = row.beta_22[k]
-        if mode_c == STATIONARY and mode_g == STATIONARY and not np.any(JT[:n, :3]):
-            # perfect position source: regularise the stationary rows (see module docstring)
-            regularised = True
-            for r0, f0, lam in ((n + 9, n + 7, lam_c), (n + 12, n + 11, lam_g)):
-                A[r0, f0] = A[r0 + 1, f0 + 1] = REG_EPS
-                A[r0 + 2, f0 + 2] = REG_EPS * lam * lam
+        if mode_c == STATIONARY and mode_g == STATIONARY:
+            coupling = float(np.abs(JT[:n, :3]).max()) if n else 0.0
+            singular = coupling <= DECOUPLED_TOL * (1.0 + float(np.abs(J[:3, :n]).max()))
+            if not singular:
+                # a model error may leave F_c in only some finger rows: test the conditioning
+                singular = np.linalg.cond(A) > COND_MAX
+            if singular:
+                # (near) perfect position source: regularise the stationary rows (module docstring)
+                regularised = True
+                for r0, f0, lam in ((n + 9, n + 7, lam_c), (n + 12, n + 11, lam_g)):
+                    A[r0, f0] = A[r0 + 1, f0 + 1] = REG_EPS
+                    A[r0 + 2, f0 + 2] = REG_EPS * lam * lam
         x = np.linalg.solve(A, b)
         return x, terms, lam_g, mu_g, regularised
 

@@ -157,9 +157,13 @@ def _load_summary(path: Path) -> dict[str, Any]:
 def _get(path: Path, mapping: Any, dotted: str, kind: type | tuple[type, ...]) -> Any:
     """``mapping[a][b]...`` for ``dotted == "a.b..."``, type-checked; ReplayError names the key."""
     node = mapping
+    walked: list[str] = []
     for key in dotted.split("."):
-        if not isinstance(node, dict) or key not in node:
-            raise ReplayError(f"{path}: missing key {dotted!r}")
+        if not isinstance(node, dict):
+            raise ReplayError(f"{path}: key {'.'.join(walked)!r} must be an object")
+        walked.append(key)
+        if key not in node:
+            raise ReplayError(f"{path}: missing key {'.'.join(walked)!r}")
         node = node[key]
     if not isinstance(node, kind) or isinstance(node, bool) and kind is not bool:
         raise ReplayError(f"{path}: key {dotted!r} has the wrong type ({type(node).__name__})")
