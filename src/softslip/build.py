@@ -106,7 +106,8 @@ def build(scenario: Scenario) -> Setup:
     regions = [FrictionRegion(r["y_min"], r["y_max"], r["mu"]) for r in P["ground"]["regions"]]
     ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions)
     tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c)
-    system = System(obj, ground, plant, tip_contact, slip_kinematics=sim["slip_kinematics"])
+    system = System(obj, ground, plant, tip_contact, slip_kinematics=sim["slip_kinematics"],
+                    incipient_rule=sim["incipient_rule"])
 
     path = make_path(P["path"])
     try:

@@ -133,6 +133,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "dt": (_pos, _POS + " [s]", REQUIRED),
         "t_end": (_pos, _POS + " [s]", REQUIRED),
         "slip_kinematics": (_one_of("consistent", "paper"), "'consistent' or 'paper'", "consistent"),
+        "incipient_rule": (_one_of("paper", "max-dissipation"), "'paper' or 'max-dissipation'",
+                           "paper"),
         "g": (_pos, _POS + " [m/s^2]", 9.81),
     },
     "plant": {

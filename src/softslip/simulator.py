@@ -136,10 +136,7 @@ class Simulator:
         q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
         if sys.finger is not None:
             terms = sys.finger_terms(q_r, v_r)[0]
-            if not 0.0 < terms.d < sys.finger.tip.R:
-                what = "lifted off (d >= R)" if terms.d >= sys.finger.tip.R else "d <= 0"
-                raise _Stop(f"stopped near t = {t:.6g} s: the tip {what}: d = {terms.d:.6g} m, "
-                            f"valid range (0, R = {sys.finger.tip.R} m)")
+            self._check_d(terms.d, t)
             s_c = sys.tip_slip(terms, v_r, q_o, v_o)
             lam_c = sys.tip.lam_of(terms.d) if sys.tip.lam is None else sys.tip.lam
             out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (s_c, lam_c))
@@ -153,6 +150,13 @@ class Simulator:
                 if modes[i] == STATIONARY and (i == 1 or self.n):
                     stuck[i] = True
         return sol, modes, fbars, out
+
+    def _check_d(self, d: float, t: float) -> None:
+        R = self.system.finger.tip.R
+        if not 0.0 < d < R:
+            what = "lifted off the object (d >= R)" if d >= R else "went through the object (d <= 0)"
+            when = f"near t = {t:.6g} s" if math.isfinite(t) else "inside a step"
+            raise _Stop(f"stopped {when}: the tip {what}: d = {d:.6g} m, valid range (0, R = {R} m)")
 
     def _drive_version(self) -> int:
         return getattr(self.drive, "version", 0) if self.drive is not None else 0
@@ -255,6 +259,7 @@ class Simulator:
         if sys.finger is None:
             return None, v_o.copy(), math.nan, lam_g, None
         terms = sys.finger_terms(y[s_qr], y[s_vr])[0]
+        self._check_d(terms.d, math.nan)
         s_c = sys.tip_slip(terms, y[s_vr], y[s_qo], v_o)
         lam_c = sys.tip.lam_of(terms.d) if sys.tip.lam is None else sys.tip.lam
         return s_c, v_o.copy(), lam_c, lam_g, terms

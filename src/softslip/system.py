@@ -51,6 +51,7 @@ REG_EPS = 1e-9
 DECOUPLED_TOL = 1e-9
 COND_MAX = 1e12
 SLIP_KINEMATICS = ("consistent", "paper")
+INCIPIENT_RULES = ("paper", "max-dissipation")
 
 
 def _continued(s: np.ndarray, s_ref: np.ndarray | None, lam: float) -> np.ndarray:
@@ -119,6 +120,8 @@ class System:
         finger: the soft finger, or None for an object alone on the ground.
         tip: the tip/object contact (lambda from the tip's disc), None without a finger.
         slip_kinematics: "consistent" (default) or "paper" (Eq. 11).
+        incipient_rule: "paper" (Table 1: along the stationary wrench, default) or
+            "max-dissipation" (opposing the slip acceleration it produces, see _max_dissipation).
     """
 
     obj: PlanarObject
@@ -126,9 +129,14 @@ class System:
     finger: Finger | None = None
     tip: Contact | None = None
     slip_kinematics: str = "consistent"
+    incipient_rule: str = "paper"
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
+        if self.incipient_rule not in INCIPIENT_RULES:
+            raise ParameterError(
+                f"incipient_rule must be one of {INCIPIENT_RULES}, got {self.incipient_rule!r}"
+            )
         if self.slip_kinematics not in SLIP_KINEMATICS:
             raise ParameterError(
                 f"slip_kinematics must be one of {SLIP_KINEMATICS}, got {self.slip_kinematics!r}"
@@ -163,6 +171,36 @@ class System:
         """Sliding twist q_s' of the tip over the object (Eq. 11) [m/s, m/s, rad/s]."""
         n = self.n
         return terms.J[:3, :n] @ v_r - self.G(q_o, terms.p_tip) @ v_o
+
+    def _max_dissipation(self, run, split, modes, fbars, k, lam, iters: int = 50):
+        """Incipient-slip wrench that opposes the slip acceleration it produces.
+
+        Table 1 puts an incipient contact's wrench on the limit surface along its stationary
+        wrench f_bar. The maximum-dissipation rule instead looks for the slip direction u whose
+        friction wrench -mu N W u / |u|_W (W = diag(1, 1, lambda^2), Eq. 4) yields a sliding
+        acceleration along u: the direction in which the contact then really slides, so that the
+        state does not chatter between incipient slip and slippage. Damped fixed-point iteration
+        from the Table-1 direction; returns a wrench to use as f_bar.
+        """
+        f = np.asarray(fbars[k], dtype=float)
+        u = -np.array([f[0], f[1], f[2] / (lam * lam)])
+        trial = list(fbars)
+        for _ in range(iters):
+            trial[k] = -np.array([u[0], u[1], lam * lam * u[2]])
+            x = run(tuple(modes), tuple(trial))[0]
+            parts = split(x)
+            acc = parts[1] if k == 0 else parts[2]
+            size = math.sqrt(acc[0] ** 2 + acc[1] ** 2 + (lam * acc[2]) ** 2)
+            if size == 0.0:
+                break
+            u_new = acc / size
+            un = u / math.sqrt(u[0] ** 2 + u[1] ** 2 + (lam * u[2]) ** 2)
+            diff = u_new - un
+            if math.sqrt(diff[0] ** 2 + diff[1] ** 2 + (lam * diff[2]) ** 2) < 1e-10:
+                u = u_new
+                break
+            u = 0.5 * (un + u_new)
+        return -np.array([u[0], u[1], lam * lam * u[2]])
 
     # ------------------------------------------------------------------ one solve
     def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack):
@@ -341,6 +379,9 @@ class System:
                 k = max(failing, key=lambda i: (ratios[i], -i))
                 modes[k] = INCIPIENT
                 fbars[k] = (Fc if k == 0 else Fg)[:3].copy()
+                if self.incipient_rule == "max-dissipation":
+                    fbars[k] = self._max_dissipation(run, split, modes, fbars, k,
+                                                     lam_c if k == 0 else lam_g)
             # a sliding contact keeps its start twist as the reference of the step (see _continued)
             if has_tip and modes[0] == SLIPPAGE:
                 fbars[0] = s_c.copy()

@@ -180,3 +180,18 @@ def test_joint_count_must_match_q(scratch_run):
     )
     with pytest.raises(ReplayError, match=r"'q' has shape \(501, 4\), expected \(501, 3\)"):
         load_run(scratch_run)
+
+
+def test_urdf_not_xml(scratch_run, tmp_path):
+    bad = tmp_path / "broken.urdf"
+    bad.write_text("<robot name='x'><link name='a'>")
+    _edit_summary(scratch_run, lambda s: s["scene"]["finger"].update(urdf=str(bad)))
+    with pytest.raises(ReplayError, match="broken.urdf: the finger URDF is not valid XML"):
+        load_run(scratch_run)
+
+
+def test_npy_instead_of_npz(scratch_run):
+    with open(scratch_run / "result.npz", "wb") as f:
+        np.save(f, np.zeros(3))
+    with pytest.raises(ReplayError, match=r"result\.npz: corrupt npz file \(not an npz archive"):
+        load_run(scratch_run)

@@ -165,7 +165,9 @@ def test_force_arrows_encode_the_force(run, sent):
     x, y, z, w = quat.T
     axis_z = np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
     f = -run.F_c[idx, :2]
-    np.testing.assert_allclose(axis_z[:, :2], f / np.linalg.norm(f, axis=1, keepdims=True), atol=1e-9)
+    np.testing.assert_allclose(
+        axis_z[:, :2], f / np.linalg.norm(f, axis=1, keepdims=True), atol=1e-9
+    )
 
 
 def test_static_scene_content(run, sent):
@@ -210,7 +212,9 @@ def test_build_scene_sets_the_first_frame(run, sent):
     transforms = {c["path"]: c["matrix"] for c in commands if c["type"] == "set_transform"}
     m = np.array(transforms[_path("box")]).reshape(4, 4).T
     np.testing.assert_allclose(m[:2, 3], run.q_o[0, :2])
-    props = {(c["path"], c["property"]): c["value"] for c in commands if c["type"] == "set_property"}
+    props = {
+        (c["path"], c["property"]): c["value"] for c in commands if c["type"] == "set_property"
+    }
     assert props[(_path("contact/slippage"), "visible")] is True
     assert props[(_path("contact/stationary"), "visible")] is False
 
@@ -259,3 +263,34 @@ def test_the_simulation_core_never_imports_meshcat():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
     )
     assert proc.returncode == 0, proc.stderr
+
+
+def test_a_urdf_pinocchio_rejects_gives_a_one_line_replay_error(scratch_run, tmp_path, capfd):
+    import json
+
+    from softslip_viz import ReplayError
+
+    bad = tmp_path / "not_a_robot.urdf"
+    bad.write_text("<robot name='x'><joint name='j' type='revolute'/></robot>")
+    summary = json.loads((scratch_run / "summary.json").read_text())
+    summary["scene"]["finger"]["urdf"] = str(bad)
+    (scratch_run / "summary.json").write_text(json.dumps(summary))
+    run = load_run(scratch_run)
+    vis, _ = _recording_visualizer()
+    with pytest.raises(ReplayError, match="not_a_robot.urdf: cannot load the finger URDF") as err:
+        build_scene(vis, run)
+    assert "\n" not in str(err.value)
+    assert "Error" not in capfd.readouterr().err  # urdfdom's own messages went into the error
+
+
+def test_unknown_tip_frame_or_joint(scratch_run):
+    import json
+
+    from softslip_viz import ReplayError
+
+    summary = json.loads((scratch_run / "summary.json").read_text())
+    summary["scene"]["finger"]["joint_names"] = ["joint1", "joint2", "jointX"]
+    (scratch_run / "summary.json").write_text(json.dumps(summary))
+    vis, _ = _recording_visualizer()
+    with pytest.raises(ReplayError, match="joint 'jointX' of 'joint_names' is not in the URDF"):
+        build_scene(vis, load_run(scratch_run))

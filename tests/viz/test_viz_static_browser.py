@@ -136,7 +136,9 @@ def test_html_of_a_2s_run_is_small(tmp_path):
     html = write_static_html(run, tmp_path / "out" / "replay.html")
     seconds = time.perf_counter() - start
     size = html.stat().st_size
-    print(f"static HTML of a 2 s run at 30 frames/s: {size / 1e6:.3f} MB, written in {seconds:.2f} s")
+    print(
+        f"static HTML of a 2 s run at 30 frames/s: {size / 1e6:.3f} MB, written in {seconds:.2f} s"
+    )
     assert size < 10e6
     text = html.read_text(encoding="utf-8")
     assert "http://" not in text.split("<script>", 1)[0]  # nothing external in the head

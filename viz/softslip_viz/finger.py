@@ -8,8 +8,13 @@ in that order, and the model's base is placed at ``base_xyz`` / ``base_rpy`` in 
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+import tempfile
 import warnings
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -69,6 +74,30 @@ def _rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
     return rz @ ry @ rx
 
 
+@contextlib.contextmanager
+def _native_stderr_captured() -> Iterator[Callable[[], str]]:
+    """Capture what C++ code (urdfdom) writes to file descriptor 2 within the block.
+
+    Yields a function that returns the captured text (valid after the block, also on error).
+    """
+    text = {"value": ""}
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr at all
+        yield lambda: text["value"]
+        return
+    with tempfile.TemporaryFile() as tmp:
+        sys.stderr.flush()
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield lambda: text["value"]
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            text["value"] = tmp.read().decode("utf-8", "replace").strip()
+
+
 def _node_name(name: str) -> str:
     cleaned = "".join(c if c.isalnum() or c in "_-." else "_" for c in name)
     return cleaned or "geometry"
@@ -84,13 +113,15 @@ class FingerVisual:
         self._pin = pin
         urdf = str(spec.urdf)
         try:
-            model, vmodel = pin.buildModelsFromUrdf(
-                urdf,
-                [str(p) for p in spec.package_dirs],
-                geometry_types=pin.GeometryType.VISUAL,
-            )
+            with _native_stderr_captured() as captured:
+                model, vmodel = pin.buildModelsFromUrdf(
+                    urdf,
+                    [str(p) for p in spec.package_dirs],
+                    geometry_types=pin.GeometryType.VISUAL,
+                )
         except (RuntimeError, ValueError, OSError, TypeError) as exc:
-            raise ReplayError(f"{urdf}: cannot load the finger URDF ({exc})") from exc
+            detail = " ".join(f"{captured()} {exc}".split())
+            raise ReplayError(f"{urdf}: cannot load the finger URDF ({detail})") from exc
         if spec.locked_joints:
             ids = []
             ref = pin.neutral(model)

@@ -13,6 +13,7 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -196,6 +197,10 @@ def _parse_scene(path: Path, summary: dict[str, Any]) -> SceneSpec:
         raise ReplayError(
             f"{path}: the finger URDF {urdf} (key 'scene.finger.urdf') does not exist"
         )
+    try:
+        ElementTree.parse(urdf)
+    except (ElementTree.ParseError, OSError) as exc:
+        raise ReplayError(f"{urdf}: the finger URDF is not valid XML ({exc})") from exc
     package_dirs = tuple(Path(p) for p in finger.get("package_dirs", [str(urdf.parent)]))
     joint_names = _get(path, summary, "scene.finger.joint_names", list)
     if not joint_names or not all(isinstance(j, str) for j in joint_names):
@@ -260,8 +265,12 @@ def _load_arrays(path: Path) -> dict[str, np.ndarray]:
     if not path.is_file():
         raise ReplayError(f"{path}: missing file ({RESULT_FILE} is required in a run folder)")
     try:
-        with np.load(path, allow_pickle=False) as npz:
-            return {name: np.asarray(npz[name]) for name in npz.files}
+        with open(path, "rb") as fh:  # np.load(path) leaks the file when the zip is corrupt
+            loaded = np.load(fh, allow_pickle=False)
+            if not isinstance(loaded, np.lib.npyio.NpzFile):
+                raise ValueError("not an npz archive (a single .npy array?)")
+            with loaded as npz:
+                return {name: np.asarray(npz[name]) for name in npz.files}
     except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
         raise ReplayError(f"{path}: corrupt npz file ({exc})") from exc
 

@@ -24,6 +24,7 @@ radius, the arrow lengths and the state colour are animated with explicit ``scal
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -279,6 +280,22 @@ def _arrow_scale(magnitudes: np.ndarray) -> float:
     return FORCE_ARROW_MAX / peak if peak > 0 else 0.0
 
 
+@functools.cache
+def _mesh_file_geometry_class() -> type:
+    """meshcat's MeshGeometry, lowered as ``_meshfile_geometry`` (the viewer's current name; it
+    warns about the old ``_meshfile``). The viewer merges the file's geometry and draws it with
+    the material given here, the URDF's."""
+    g = meshcat_modules().geometry
+
+    class MeshFileGeometry(g.MeshGeometry):
+        def lower(self, object_data):
+            data = super().lower(object_data)
+            data["type"] = "_meshfile_geometry"
+            return data
+
+    return MeshFileGeometry
+
+
 def _part_object(part: VisualPart, opacity: float):
     g = meshcat_modules().geometry
     material = _material(part.rgba[:3], min(part.rgba[3], opacity))
@@ -298,11 +315,12 @@ def _part_object(part: VisualPart, opacity: float):
     elif part.kind == "mesh":
         assert part.mesh_path is not None
         if part.mesh_format == "stl":
-            geom = g.StlMeshGeometry.from_file(str(part.mesh_path))
+            loaded = g.StlMeshGeometry.from_file(str(part.mesh_path))
         elif part.mesh_format == "dae":
-            geom = g.DaeMeshGeometry.from_file(str(part.mesh_path))
+            loaded = g.DaeMeshGeometry.from_file(str(part.mesh_path))
         else:
-            geom = g.ObjMeshGeometry.from_file(str(part.mesh_path))
+            loaded = g.ObjMeshGeometry.from_file(str(part.mesh_path))
+        geom = _mesh_file_geometry_class()(loaded.contents, loaded.mesh_format)
     else:  # pragma: no cover - FingerVisual only produces the kinds above
         raise ValueError(part.kind)
     return geom, material, offset
