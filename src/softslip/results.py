@@ -10,8 +10,8 @@ to zero, so the sampled contact wrench jitters over the last milliseconds before
 (the sliding twist's direction is resolved by sub-steps, but the grid samples the wrench of a
 twist of a few 1e-5 m/s). The peak metrics (``peak_abs_M_c``, ``peak_N_c``, ``peak_abs_tau``)
 are the raw maxima of the grid samples, which converge with dt (tests/test_paper_scenarios.py);
-beside them the same peaks after a centred running median over 5 ms (:func:`despike`) are
-reported with the suffix ``_median5ms``, to show how much the jitter contributes.
+the same peaks after a centred running median over 5 ms (:func:`despike`) are reported in
+summary.json's ``diagnostics`` (suffix ``_median5ms``), to show how much the jitter contributes.
 """
 
 from __future__ import annotations
@@ -99,7 +99,6 @@ def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float)
     ds = arrays["delta_s"]
     slipping = np.flatnonzero(ds > SLIP_THRESHOLD)
     k_peak = int(np.argmax(ds)) if ds.size else 0
-    w = median_width(float(t[1] - t[0])) if t.size > 1 else 1
     N_c = arrays["F_c"][:, 3]
     M_c = arrays["F_c"][:, 2]
     d = arrays["q"][:, -1]
@@ -119,17 +118,27 @@ def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float)
         "final_delta_s": float(ds[-1]),
         "final_N_c": float(N_c[-1]),
         "peak_N_c": float(N_c.max()),
-        "peak_N_c_median5ms": float(despike(N_c, w).max()),
         "peak_abs_tau": [float(x) for x in np.abs(tau).max(axis=0)] if tau.size else [],
-        "peak_abs_tau_median5ms": [
-            float(np.abs(despike(tau[:, j], w)).max()) for j in range(tau.shape[1])
-        ],
         "tip_compression_min_m": float((R - d).min()),
         "tip_compression_max_m": float((R - d).max()),
         "peak_abs_M_c": float(np.abs(M_c).max()),
-        "peak_abs_M_c_median5ms": float(np.abs(despike(M_c, w)).max()),
         "n_state_switches_c": int(np.count_nonzero(np.diff(arrays["state_c"].astype(int)))),
         "n_state_switches_g": int(np.count_nonzero(np.diff(arrays["state_g"].astype(int)))),
+    }
+
+
+def filtered_peaks(arrays: dict[str, np.ndarray]) -> dict[str, Any]:
+    """Peaks after the 5 ms running median (diagnostics: how much sampling jitter contributes)."""
+    t = arrays["t"]
+    w = median_width(float(t[1] - t[0])) if t.size > 1 else 1
+    tau = arrays["tau"]
+    return {
+        "median_window_samples": w,
+        "peak_N_c_median5ms": float(despike(arrays["F_c"][:, 3], w).max()),
+        "peak_abs_M_c_median5ms": float(np.abs(despike(arrays["F_c"][:, 2], w)).max()),
+        "peak_abs_tau_median5ms": [
+            float(np.abs(despike(tau[:, j], w)).max()) for j in range(tau.shape[1])
+        ],
     }
 
 

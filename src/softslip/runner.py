@@ -12,7 +12,9 @@ from typing import Any
 import numpy as np
 
 from .build import Setup, build
-from .results import atomic_write_text, compute_metrics, software_versions, write_run
+from .results import (
+    atomic_write_text, compute_metrics, filtered_peaks, software_versions, write_run,
+)
 from .scenario import Scenario, _strip_none, validate
 from .simulator import RunResult, Simulator
 
@@ -80,6 +82,7 @@ def run_setup(setup: Setup, out_dir: Path | None = None, progress: bool = False)
             "stationary_slip_residual_max": residual,
             **result.extra_counts(),
         },
+        "diagnostics": filtered_peaks(arrays) if arrays["t"].size >= 2 else {},
         "versions": software_versions(),
         "scene": scene_block(setup),
     }

@@ -51,7 +51,12 @@ def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
         subprocess.run([sys.executable, "-m", "softslip", "run", "paper-s1", "--t-end", "0.3",
                         "--out", str(out), "--quiet"], check=True, timeout=300)
         return out
+
+    ``SOFTSLIP_VIZ_RUN_DIR=/path/to/run`` replays that folder instead, without editing anything.
     """
+    given = os.environ.get("SOFTSLIP_VIZ_RUN_DIR")
+    if given:
+        return Path(given)
     return write_synthetic_run(tmp_path_factory.mktemp("run") / "synthetic", t_end=0.5)
 
 

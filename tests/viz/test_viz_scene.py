@@ -294,3 +294,10 @@ def test_unknown_tip_frame_or_joint(scratch_run):
     vis, _ = _recording_visualizer()
     with pytest.raises(ReplayError, match="joint 'jointX' of 'joint_names' is not in the URDF"):
         build_scene(vis, load_run(scratch_run))
+
+
+def test_fps_accepts_numpy_numbers_but_not_bools(run):
+    assert frame_times(run, np.int64(10)).size == 6
+    assert frame_times(run, np.float32(10.0)).size == 6
+    with pytest.raises(ParameterError):
+        frame_times(run, True)

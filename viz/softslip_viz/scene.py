@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -137,7 +138,9 @@ def frame_times(run: Run, fps: float = DEFAULT_FPS) -> np.ndarray:
 
     The last key is ``t[-1] - t[0]`` exactly, so the clip lasts as long as the run.
     """
-    if not (isinstance(fps, int | float) and math.isfinite(fps) and fps > 0):
+    if isinstance(fps, bool) or not (
+        isinstance(fps, numbers.Real) and math.isfinite(fps) and fps > 0
+    ):
         raise ParameterError(
             f"fps must be a finite positive number of frames per second, got {fps}"
         )
