@@ -134,7 +134,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "t_end": (_pos, _POS + " [s]", REQUIRED),
         "slip_kinematics": (_one_of("consistent", "paper"), "'consistent' or 'paper'", "consistent"),
         "incipient_rule": (_one_of("paper", "max-dissipation"), "'paper' or 'max-dissipation'",
-                           "paper"),
+                           "max-dissipation"),
         "g": (_pos, _POS + " [m/s^2]", 9.81),
     },
     "plant": {

@@ -120,8 +120,9 @@ class System:
         finger: the soft finger, or None for an object alone on the ground.
         tip: the tip/object contact (lambda from the tip's disc), None without a finger.
         slip_kinematics: "consistent" (default) or "paper" (Eq. 11).
-        incipient_rule: "paper" (Table 1: along the stationary wrench, default) or
-            "max-dissipation" (opposing the slip acceleration it produces, see _max_dissipation).
+        incipient_rule: "max-dissipation" (default: the incipient wrench opposes the slip
+            acceleration it produces, see _max_dissipation) or "paper" (Table 1 column 3: along
+            the stationary wrench f_bar; the paper's scenarios use it).
     """
 
     obj: PlanarObject
@@ -129,7 +130,7 @@ class System:
     finger: Finger | None = None
     tip: Contact | None = None
     slip_kinematics: str = "consistent"
-    incipient_rule: str = "paper"
+    incipient_rule: str = "max-dissipation"
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:

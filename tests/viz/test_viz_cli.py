@@ -7,7 +7,7 @@ import re
 import numpy as np
 import pytest
 
-from softslip_viz import main
+from softslip_viz import frame_times, load_run, main
 
 
 def _one_error_line(capsys) -> str:
@@ -19,8 +19,6 @@ def _one_error_line(capsys) -> str:
 
 def test_duration_only(run_dir, capsys):
     assert main([str(run_dir), "--duration-only"]) == 0
-    from softslip_viz import load_run
-
     assert float(capsys.readouterr().out) == pytest.approx(load_run(run_dir).duration)
 
 
@@ -28,8 +26,10 @@ def test_html(run_dir, tmp_path, capsys):
     out = tmp_path / "sub" / "replay.html"
     assert main([str(run_dir), "--html", str(out), "--fps", "12"]) == 0
     assert out.is_file() and out.stat().st_size > 100_000
+    frames = frame_times(load_run(run_dir), 12.0).size
     assert re.search(
-        r"wrote .*replay\.html \(\d+\.\d\d MB, 7 frames at 12 frames/s\)", capsys.readouterr().out
+        rf"wrote .*replay\.html \(\d+\.\d\d MB, {frames} frames at 12 frames/s\)",
+        capsys.readouterr().out,
     )
 
 

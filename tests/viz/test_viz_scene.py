@@ -133,7 +133,7 @@ def test_exactly_one_state_disc_is_visible(run, sent):
     assert vis.dtype == bool and np.all(vis.sum(axis=1) == 1)
     shown = vis.argmax(axis=1)
     times = frame_times(run)
-    np.testing.assert_array_equal(shown, frame_states(run, times))
+    np.testing.assert_array_equal(shown, frame_states(run, times, 30.0))
     assert shown[0] == 2 and shown[-1] == 0 and 1 in shown  # the synthetic cycle 2 -> 1 -> 0
     (track,) = [t for t in clips[_path("contact/slippage")]["tracks"] if t["name"] == ".visible"]
     assert track["type"] == "boolean"

@@ -62,7 +62,7 @@ def test_static_html_replays_the_run(page, html_file, run_dir, artifacts):
         box_proj.append(project(page, "box"))
         assert finger_mask(img).sum() > 200, f"finger (URDF blue) not visible at t = {t}"
         # the scene graph: the disc of the expected contact state is the one shown
-        expected = int(frame_states(run, np.array([t]))[0])
+        expected = int(frame_states(run, np.array([t]), fps)[0])
         visible = page.evaluate(
             """(names) => names.map(n => viewer.scene.getObjectByName('contact')
                                               .getObjectByName(n).visible)""",

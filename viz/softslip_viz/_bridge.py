@@ -74,6 +74,23 @@ def main(argv: list[str] | None = None) -> int:
                 ]
             )
 
+        def send_scene(self, websocket) -> None:
+            # meshcat sends the scene tree root first, and the root holds the animation. Send the
+            # animation last: three.js' mixer records each property when the animation starts
+            # and writes only values that change, so later static values could stick.
+            animations = []
+            for node in zmqserver.walk(self.tree):
+                if node.object is not None:
+                    websocket.write_message(node.object, binary=True)
+                for prop in node.properties:
+                    websocket.write_message(prop, binary=True)
+                if node.transform is not None:
+                    websocket.write_message(node.transform, binary=True)
+                if node.animation is not None:
+                    animations.append(node.animation)
+            for animation in animations:
+                websocket.write_message(animation, binary=True)
+
         def setup_zmq(self, url):
             sock, stream, _ = super().setup_zmq(url)
             sock.setsockopt(zmq.LINGER, 0)

@@ -163,15 +163,15 @@ def _nearest_samples(run: Run, times: np.ndarray) -> np.ndarray:
     return idx.astype(int)
 
 
-def frame_states(run: Run, times: np.ndarray) -> np.ndarray:
-    """Tip contact state shown at each key: the most severe state (max of 0/1/2) over the samples
-    within half a frame of the key, so that a slip shorter than a frame is not lost."""
-    if times.size == 1:
-        return run.state_c[_nearest_samples(run, times)]
-    half = np.diff(times).min() / 2 if times.size > 1 else 0.0
+def frame_states(run: Run, times: np.ndarray, fps: float = DEFAULT_FPS) -> np.ndarray:
+    """Tip contact state shown at each key time (s from the run's start): the most severe state
+    (max of 0/1/2) over the samples within half a frame (``0.5 / fps``) of the key, so that a
+    slip shorter than a frame is not lost."""
+    times = np.asarray(times, dtype=float)
+    half = 0.5 / fps
     rel = run.t - run.t[0]
-    lo = np.searchsorted(rel, times - half, side="left")
-    hi = np.searchsorted(rel, times + half, side="right")
+    lo = np.searchsorted(rel, times - half - 1e-12, side="left")
+    hi = np.searchsorted(rel, times + half + 1e-12, side="right")
     nearest = _nearest_samples(run, times)
     out = np.empty(times.size, dtype=np.int64)
     for k in range(times.size):
@@ -342,7 +342,7 @@ def _apply(node, state: _NodeState) -> None:
         node.set_property("visible", bool(state.visible))
 
 
-def build_scene(vis: Visualizer, run: Run) -> None:
+def build_scene(vis: Visualizer, run: Run, *, fps: float = DEFAULT_FPS) -> None:
     """Put the static geometry of ``run`` into the meshcat visualizer ``vis``.
 
     Draws (under ``/meshcat/softslip``) the finger from its URDF visual elements with their URDF
@@ -351,7 +351,8 @@ def build_scene(vis: Visualizer, run: Run) -> None:
     line) and the object path (white line), the contact disc with its three state colours, the two
     force arrows and the desired-position pin; all in their first-sample pose. It also sets a
     neutral background, hides meshcat's grid and axes, and places the default camera. Calling it
-    again replaces the previous replay scene.
+    again replaces the previous replay scene. ``fps`` only picks the first frame's state colour
+    the way :func:`animate` does at that frame rate (see :func:`frame_states`).
     """
     mc = meshcat_modules()
     g = mc.geometry
@@ -431,7 +432,7 @@ def build_scene(vis: Visualizer, run: Run) -> None:
     )
     root["target"]["body"].set_transform(_translation(0.0, 0.0, pin_height / 2) @ Y_TO_Z)
 
-    first = layout.states([0], frame_states(run, np.zeros(1)))
+    first = layout.states([0], frame_states(run, np.zeros(1), fps))
     for name, states in first.items():
         _apply(root[name], states[0])
 
@@ -462,7 +463,7 @@ def animate(
     times = frame_times(run, fps)
     layout = _Layout(run)
     indices = _nearest_samples(run, times)
-    states = layout.states(indices, frame_states(run, times))
+    states = layout.states(indices, frame_states(run, times, fps))
     anim = mc.animation.Animation(default_framerate=fps)
     for k, time in enumerate(times):
         frame_number = float(time * fps) if k == len(times) - 1 else k

@@ -45,21 +45,41 @@ def replay_metadata(run: Run, fps: float) -> dict[str, object]:
     }
 
 
+def _command_type(b64: str) -> str:
+    import umsgpack
+
+    try:
+        return str(umsgpack.unpackb(base64.b64decode(b64)).get("type", ""))
+    except Exception:  # an undecodable command is left where it is
+        return ""
+
+
 def finalize_html(page: str, run: Run, fps: float) -> str:
     """Make meshcat's static page deterministic and label it.
 
-    The scene commands are run synchronously, in order, instead of through one asynchronous
-    ``fetch`` per command (all data stay inline: still no network), and a last script sets
-    ``window.softslipReplay`` (see :func:`replay_metadata`) with ``ready = true`` once every
-    command has run. If meshcat's page format is not recognised it is left as it is and
-    ``synchronous`` is ``false``.
+    meshcat runs each scene command through an asynchronous ``fetch`` of a data: URL, in scene-tree
+    order, which puts the animation (stored at the root) first. Here the commands run
+    synchronously from inline base64 (still no network), with ``set_animation`` moved last: the
+    animation mixer records each animated property when the animation starts and only writes a
+    property whose computed value changes, so a static value set after the start could stick
+    (a contact-state disc that stays hidden). A last script sets ``window.softslipReplay`` (see
+    :func:`replay_metadata`) with ``ready = true`` once every command has run. If meshcat's page
+    format is not recognised it is left as it is and ``synchronous`` is ``false``.
     """
-    count = len(_FETCH.findall(page))
-    synchronous = count > 0 and _VIEWER in page
+    matches = list(_FETCH.finditer(page))
+    contiguous = all(
+        not page[a.end() : b.start()].strip() for a, b in zip(matches, matches[1:], strict=False)
+    )
+    synchronous = bool(matches) and contiguous and _VIEWER in page
     if synchronous:
+        b64s = [m.group("b64") for m in matches]
+        b64s.sort(key=lambda b: _command_type(b) == "set_animation")  # stable: animation last
+        calls = "\n".join(f'softslipCommand("{b}");' for b in b64s)
+        page = page[: matches[0].start()] + calls + page[matches[-1].end() :]
         page = page.replace(_VIEWER, _VIEWER + _DECODE, 1)
-        page = _FETCH.sub(lambda m: f'softslipCommand("{m.group("b64")}");', page)
-    meta = dict(replay_metadata(run, fps), synchronous=synchronous, ready=True, commands=count)
+    meta = dict(
+        replay_metadata(run, fps), synchronous=synchronous, ready=True, commands=len(matches)
+    )
     script = f"<script>window.softslipReplay = {json.dumps(meta)};</script>\n"
     title = html_lib.escape(f"softslip replay: {run.scenario}")
     page = page.replace("<title>MeshCat</title>", f"<title>{title}</title>", 1)
