@@ -26,7 +26,7 @@ G = 9.81
 W_BOX = 0.02  # Table 2: the box height, the tip/object contact plane is z = W
 
 
-def box_with_inertia(obj: PlanarObject, I_zz: float) -> PlanarObject:
+def _box_with_inertia(obj: PlanarObject, I_zz: float) -> PlanarObject:
     """A copy of ``obj`` whose yaw inertia about the COM is ``I_zz`` [kg m^2] (mass unchanged)."""
     model = obj.model.copy()
     body = model.inertias[3]
@@ -58,6 +58,12 @@ def box() -> PlanarObject:
 
 
 @pytest.fixture(scope="session")
+def box_with_inertia():
+    """``box_with_inertia(obj, I_zz)``: a copy of a PlanarObject with another yaw inertia."""
+    return _box_with_inertia
+
+
+@pytest.fixture(scope="session")
 def paper_finger():
     """The paper's three-link soft finger with the Table-2 tip."""
     return load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip", tip=SoftTip())
@@ -72,8 +78,15 @@ def start_pose(finger, obj: PlanarObject, xy, N_ini: float) -> np.ndarray:
 
 
 @pytest.fixture(scope="session")
+def undamped_finger():
+    """The paper's finger with C_eq = 0: a pure power-law spring tip, not stiff at dt = 1 ms."""
+    return load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip",
+                       tip=SoftTip(C_eq=0.0))
+
+
+@pytest.fixture(scope="session")
 def make_coupled(box, paper_finger):
-    """Builder: ``make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.1, regions=(), xy=None, ...)``.
+    """Builder: ``make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.1, regions=(), xy=None, finger=None)``.
 
     The object starts at the start of the paper's path (Eq. 27 at t = 0) unless ``xy`` is given;
     the tip centre is over the object's centre pressing with ``N_ini`` (d0 = d(N_ini)).
@@ -86,15 +99,43 @@ def make_coupled(box, paper_finger):
         regions: tuple[FrictionRegion, ...] = (),
         xy=None,
         slip_kinematics: str = "consistent",
+        finger=None,
     ) -> Coupled:
-        tip = paper_finger.tip
+        finger = finger if finger is not None else paper_finger
+        tip = finger.tip
         ground = Contact("ground", mu=mu_g, lam=box.lambda_g, regions=regions)
         tip_contact = Contact("tip", mu=mu_c, lam_of=tip.lambda_c)
-        system = System(box, ground, paper_finger, tip_contact, slip_kinematics=slip_kinematics)
+        system = System(box, ground, finger, tip_contact, slip_kinematics=slip_kinematics)
         if xy is None:
             xy = EllipsePath().evaluate(0.0)[0]
-        q0 = start_pose(paper_finger, box, xy, N_ini)
+        q0 = start_pose(finger, box, xy, N_ini)
         qo0 = np.array([xy[0], xy[1], 0.0])
-        return Coupled(system, paper_finger, tip, box, ground, tip_contact, q0, qo0, N_ini)
+        return Coupled(system, finger, tip, box, ground, tip_contact, q0, qo0, N_ini)
 
     return build
+
+
+@pytest.fixture(scope="session")
+def sliding_push():
+    """``sliding_push(cs, v_tip=(0.03, 0, 0), K_s=0.0, dt=1e-3, t_end=1.0)`` -> RunResult.
+
+    A constant push on the object through the tip's friction: the tip starts sliding over the
+    object (tip in slippage, the object at rest and stuck) with the paper's same-step controller
+    holding the object's position (a constant desired path at the start) and the normal force at
+    N_ini. With an exact model the controller makes the tip a position source, so a_T = 0 and the
+    tip keeps sliding at ``v_tip`` [m/s]; the object gets the tip's friction wrench, of size
+    mu_c N_c in the lambda_c metric, for the whole run. K_s > 0 lets N_c grow with the slip
+    (Eq. 22), so the push ramps up.
+    """
+    from softslip.control import Gains, LinePath, SlipController
+    from softslip.simulator import InitialState, Simulator
+
+    def run(cs: Coupled, v_tip=(0.03, 0.0, 0.0), K_s=0.0, dt=1e-3, t_end=1.0):
+        xy = (float(cs.qo0[0]), float(cs.qo0[1]))
+        ctrl = SlipController(path=LinePath(xy, xy, 1.0), N_ini=cs.N_ini, gains=Gains(K_s=K_s))
+        terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
+        v_r = np.linalg.solve(terms.J_t, np.asarray(v_tip, dtype=float))
+        x0 = InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(False, True))
+        return Simulator(cs.system, ctrl).run(x0, dt, t_end)
+
+    return run

@@ -43,7 +43,8 @@ def test_eq19_tip_acceleration_equals_command_same_step():
 
 def test_delayed_sensor_breaks_eq19_and_runs():
     sc = load_scenario("paper-s1").with_overrides(
-        {"sim.t_end": 0.2, "sim.dt": 1e-4, "controller.reading": "delayed"})
+        {"sim.t_end": 0.2, "sim.dt": 1e-4, "controller.reading": "delayed"}
+    )
     setup = build(sc)
     run = Simulator(setup.system, setup.controller).run(setup.x0, setup.dt, setup.t_end)
     assert run.ok, run.status
@@ -106,7 +107,8 @@ def test_uncertainty_study_samples_are_seeded_and_bounded():
 
 def test_uncertainty_plant_differs_from_controller_model():
     sc = load_scenario("paper-s1").with_overrides(
-        {"plant.link_length_scale": [1.0, 1.1, 1.0], "plant.link_mass_scale": [1.0, 1.0, 0.9]})
+        {"plant.link_length_scale": [1.0, 1.1, 1.0], "plant.link_mass_scale": [1.0, 1.0, 0.9]}
+    )
     setup = build(sc)
     assert setup.controller.model is setup.nominal
     assert setup.plant is not setup.nominal

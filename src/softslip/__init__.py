@@ -10,7 +10,12 @@ figures (softslip.figures) and a browser replay (softslip_viz).
 
 from .contact import Contact, ContactState, EllipsoidLaw, FrictionLaw, FrictionRegion
 from .errors import (
-    KinematicsError, ModelError, ParameterError, ScenarioError, SimulationError, SoftslipError,
+    KinematicsError,
+    ModelError,
+    ParameterError,
+    ScenarioError,
+    SimulationError,
+    SoftslipError,
     URDFError,
 )
 from .limit_surface import lambda_c, lambda_c_ratio, lambda_g
@@ -23,9 +28,30 @@ from .tip import SoftTip
 __version__ = "0.1.0"
 
 __all__ = [
-    "B_c_matrix", "B_matrix", "Contact", "ContactState", "EllipsoidLaw", "Finger", "FrictionLaw",
-    "FrictionRegion", "InitialState", "KinematicsError", "ModelError", "ParameterError",
-    "PlanarObject", "RunResult", "ScenarioError", "SimulationError", "Simulator", "SoftTip",
-    "SoftslipError", "System", "URDFError", "lambda_c", "lambda_c_ratio", "lambda_g",
-    "load_finger", "load_object",
+    "B_c_matrix",
+    "B_matrix",
+    "Contact",
+    "ContactState",
+    "EllipsoidLaw",
+    "Finger",
+    "FrictionLaw",
+    "FrictionRegion",
+    "InitialState",
+    "KinematicsError",
+    "ModelError",
+    "ParameterError",
+    "PlanarObject",
+    "RunResult",
+    "ScenarioError",
+    "SimulationError",
+    "Simulator",
+    "SoftTip",
+    "SoftslipError",
+    "System",
+    "URDFError",
+    "lambda_c",
+    "lambda_c_ratio",
+    "lambda_g",
+    "load_finger",
+    "load_object",
 ]

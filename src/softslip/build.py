@@ -47,8 +47,13 @@ def make_path(p: dict) -> Path:
         return EllipsePath(A=p["A"], B=p["B"], a=tuple(p["a"]))
     if p["kind"] == "line":
         return LinePath(p0=tuple(p["p0"]), p1=tuple(p["p1"]), duration=p["duration"])
-    return CirclePath(center=tuple(p["center"]), radius=p["radius"], phi0=p["phi0"],
-                      phi1=p["phi1"], duration=p["duration"])
+    return CirclePath(
+        center=tuple(p["center"]),
+        radius=p["radius"],
+        phi0=p["phi0"],
+        phi1=p["phi1"],
+        duration=p["duration"],
+    )
 
 
 def _set_gravity(model: pin.Model, g: float) -> None:
@@ -78,13 +83,20 @@ def build(scenario: Scenario) -> Setup:
         raise ScenarioError(f"{src}: [tip] {exc}") from exc
     source = resolve_model_path(f["urdf"], src) if f["urdf"] else f["robot"]
     nominal = load_finger(
-        source, tip_frame=f["tip_frame"], tip=tip, base_xyz=f["base_xyz"], base_rpy=f["base_rpy"],
-        locked_joints=f["locked_joints"], n_actuated=f["n_actuated"],
+        source,
+        tip_frame=f["tip_frame"],
+        tip=tip,
+        base_xyz=f["base_xyz"],
+        base_rpy=f["base_rpy"],
+        locked_joints=f["locked_joints"],
+        n_actuated=f["n_actuated"],
     )
     _set_gravity(nominal.model, sim["g"])
     plant = nominal
     pl = P.get("plant")
-    if pl is not None and (pl["link_length_scale"] is not None or pl["link_mass_scale"] is not None):
+    if pl is not None and (
+        pl["link_length_scale"] is not None or pl["link_mass_scale"] is not None
+    ):
         n = nominal.n
         ls = pl["link_length_scale"] if pl["link_length_scale"] is not None else [1.0] * n
         ms = pl["link_mass_scale"] if pl["link_mass_scale"] is not None else [1.0] * n
@@ -106,8 +118,14 @@ def build(scenario: Scenario) -> Setup:
     regions = [FrictionRegion(r["y_min"], r["y_max"], r["mu"]) for r in P["ground"]["regions"]]
     ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions)
     tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c)
-    system = System(obj, ground, plant, tip_contact, slip_kinematics=sim["slip_kinematics"],
-                    incipient_rule=sim["incipient_rule"])
+    system = System(
+        obj,
+        ground,
+        plant,
+        tip_contact,
+        slip_kinematics=sim["slip_kinematics"],
+        incipient_rule=sim["incipient_rule"],
+    )
 
     path = make_path(P["path"])
     try:
@@ -124,17 +142,21 @@ def build(scenario: Scenario) -> Setup:
     q0 = solve_tip_position(plant, target, np.asarray(f["ik_seed"], float))
     check_path_reachable(plant, path, sim["t_end"], obj.W + d0, q0)
     controller = SlipController(
-        path=path, N_ini=c["N_ini"],
+        path=path,
+        N_ini=c["N_ini"],
         gains=Gains(c["K_Tv"], c["K_Tp"], c["K_Nv"], c["K_Np"], c["K_s"]),
-        reading=c["reading"], model=None if plant is nominal else nominal,
-        K_post=c["K_post"], q_post=q0.copy(),
+        reading=c["reading"],
+        model=None if plant is nominal else nominal,
+        K_post=c["K_post"],
+        q_post=q0.copy(),
     )
     x0 = InitialState(q0, np.zeros(plant.n), np.array([p0[0], p0[1], 0.0]), np.zeros(3))
     return Setup(scenario, system, controller, x0, path, plant, nominal, sim["dt"], sim["t_end"])
 
 
-def check_path_reachable(finger: Finger, path: Path, t_end: float, z: float, q0: np.ndarray,
-                         n: int = 60) -> None:
+def check_path_reachable(
+    finger: Finger, path: Path, t_end: float, z: float, q0: np.ndarray, n: int = 60
+) -> None:
     """Raise KinematicsError if the tip cannot follow the path at height z [m] (warm-started IK)."""
     q = q0.copy()
     for t in np.linspace(0.0, t_end, n):

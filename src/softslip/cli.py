@@ -18,7 +18,9 @@ from .errors import SoftslipError
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="softslip", description="Planar soft-finger slippage (Fakhari et al. 2019).")
+    p = argparse.ArgumentParser(
+        prog="softslip", description="Planar soft-finger slippage (Fakhari et al. 2019)."
+    )
     sub = p.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="list the built-in scenarios")
     r = sub.add_parser("run", help="run one scenario")
@@ -26,14 +28,23 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, default=None, help="output folder (default: results/NAME)")
     r.add_argument("--dt", type=float, default=None, help="time step [s]")
     r.add_argument("--t-end", type=float, default=None, help="duration [s]")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario value, e.g. controller.N_ini=0.5 (repeatable)")
+    r.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario value, e.g. controller.N_ini=0.5 (repeatable)",
+    )
     r.add_argument("--figures", action="store_true", help="also write the run's figures")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     pp = sub.add_parser("paper", help="run every paper scenario; write figures and the report")
     pp.add_argument("--out", type=Path, default=Path("results/paper"), help="output folder")
-    pp.add_argument("--report", type=Path, default=Path("docs/paper-reproduction.md"),
-                    help="where to write the reproduction report")
+    pp.add_argument(
+        "--report",
+        type=Path,
+        default=Path("docs/paper-reproduction.md"),
+        help="where to write the reproduction report",
+    )
     pp.add_argument("--no-replay", action="store_true", help="skip the HTML replays")
     pp.add_argument("--quiet", action="store_true", help="no progress bars")
     rp = sub.add_parser("replay", help="replay a run folder in Meshcat", add_help=False)
@@ -68,8 +79,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.cmd == "paper":
             from .paper import run_paper
 
-            return run_paper(args.out, report=args.report, replay=not args.no_replay,
-                             progress=not args.quiet)
+            return run_paper(
+                args.out, report=args.report, replay=not args.no_replay, progress=not args.quiet
+            )
     except SoftslipError as exc:
         return _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
     except KeyboardInterrupt:
@@ -93,7 +105,9 @@ def _run(args) -> int:
     if "study" in scenario.params:
         study = run_study(scenario, out, progress=not args.quiet)
         bad = [s for s in study["samples"] if s["status"] != "ok"]
-        print(f"{scenario.name}: {len(study['samples'])} samples, {len(bad)} not ok -> {out}/study.json")
+        print(
+            f"{scenario.name}: {len(study['samples'])} samples, {len(bad)} not ok -> {out}/study.json"
+        )
         return 0
     run = run_scenario(scenario, out, progress=not args.quiet)
     m = run.summary["metrics"]
@@ -101,9 +115,11 @@ def _run(args) -> int:
         from .figures import run_figures
 
         run_figures(out, out / "figures")
-    line = (f"{scenario.name}: {run.summary['status']}; max tracking error "
-            f"{m['max_tracking_error_m']:.4g} m, peak delta_s {m['peak_delta_s']:.4g} m/s, "
-            f"final N_c {m['final_N_c']:.4g} N, wall {run.summary['wall_time_s']:.2f} s -> {out}")
+    line = (
+        f"{scenario.name}: {run.summary['status']}; max tracking error "
+        f"{m['max_tracking_error_m']:.4g} m, peak delta_s {m['peak_delta_s']:.4g} m/s, "
+        f"final N_c {m['final_N_c']:.4g} N, wall {run.summary['wall_time_s']:.2f} s -> {out}"
+    )
     if run.summary["status"] != "ok":
         print(line)
         return _fail(run.summary["status"], 1)

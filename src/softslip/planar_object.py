@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import ModelError
+from .errors import ModelError, ParameterError
 from .limit_surface import lambda_g
 
 
@@ -42,9 +42,32 @@ class PlanarObject:
                 f"{self.urdf_path}: an object needs exactly 3 joints (x, y, theta) with nq = nv = 3, "
                 f"got nq={self.model.nq}, nv={self.model.nv}"
             )
+        for name in ("a", "b", "W"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ParameterError(f"object size {name} must be a finite number > 0 m, got {value!r}")
+        for j in range(1, self.model.njoints):
+            inertia = self.model.inertias[j]
+            m = float(inertia.mass)
+            if not math.isfinite(m) or m < 0:
+                raise ParameterError(
+                    f"{self.urdf_path}: body of joint {self.model.names[j]!r}: mass must be a "
+                    f"finite number >= 0 kg, got {m!r}"
+                )
+            if not np.all(np.isfinite(inertia.inertia)):
+                raise ParameterError(
+                    f"{self.urdf_path}: body of joint {self.model.names[j]!r}: inertia must be finite"
+                )
         data = self.model.createData()
         self._M3 = pin.crba(self.model, data, np.zeros(3)).copy()
         self.mass = float(pin.computeTotalMass(self.model))
+        if not self.mass > 0:
+            raise ParameterError(f"{self.urdf_path}: object mass m_o must be > 0 kg, got {self.mass!r}")
+        if not (math.isfinite(self._M3[2, 2]) and self._M3[2, 2] > 0):
+            raise ParameterError(
+                f"{self.urdf_path}: object yaw inertia I_o must be a finite number > 0 kg m^2, "
+                f"got {self._M3[2, 2]!r}"
+            )
         self.g = float(-self.model.gravity.linear[2])
         self.I_o = float(self._M3[2, 2])
         self.lambda_g = lambda_g(self.a, self.b)
@@ -106,7 +129,9 @@ def load_object(urdf: str | os.PathLike) -> PlanarObject:
             if sizes:
                 break
     if not sizes or len(sizes[0]) != 3 or not all(math.isfinite(s) and s > 0 for s in sizes[0]):
-        raise ModelError(f"{path}: the object needs a <box size='a b W'/> geometry with sizes > 0 m")
+        raise ModelError(
+            f"{path}: the object needs a <box size='a b W'/> geometry with sizes > 0 m"
+        )
     a, b, W = sizes[0]
     try:
         model = pin.buildModelFromUrdf(str(path))

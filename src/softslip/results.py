@@ -29,8 +29,19 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 RESULT_KEYS = (
-    "t", "q", "v", "q_o", "v_o", "x_des", "F_c", "F_g", "tau", "delta_s", "N_des",
-    "state_c", "state_g",
+    "t",
+    "q",
+    "v",
+    "q_o",
+    "v_o",
+    "x_des",
+    "F_c",
+    "F_g",
+    "tau",
+    "delta_s",
+    "N_des",
+    "state_c",
+    "state_g",
 )
 SLIP_THRESHOLD = 1e-6  # m/s, slip_stop_time_s is the last time delta_s exceeds it
 MEDIAN_WINDOW_S = 5e-3
@@ -111,7 +122,9 @@ def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float)
         "max_path_deviation_m": float(dist.max()),
         "path_length_m": length,
         "object_path_length_m": obj_len,
-        "max_path_deviation_rel_path_length": float(dist.max() / length) if length > 0 else math.nan,
+        "max_path_deviation_rel_path_length": float(dist.max() / length)
+        if length > 0
+        else math.nan,
         "peak_delta_s": float(ds[k_peak]),
         "peak_delta_s_time_s": float(t[k_peak]),
         "slip_stop_time_s": float(t[slipping[-1]]) if slipping.size else 0.0,
@@ -162,7 +175,9 @@ def write_run(out_dir: Path, arrays: dict[str, np.ndarray], summary: dict[str, A
     atomic_savez(out_dir / "result.npz", {k: arrays[k] for k in RESULT_KEYS})
     diag = {k: v for k, v in arrays.items() if k not in RESULT_KEYS}
     atomic_savez(out_dir / "diagnostics.npz", diag)
-    atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2, default=_json_default))
+    atomic_write_text(
+        out_dir / "summary.json", json.dumps(summary, indent=2, default=_json_default)
+    )
 
 
 def _json_default(obj):

@@ -13,7 +13,11 @@ import numpy as np
 
 from .build import Setup, build
 from .results import (
-    atomic_write_text, compute_metrics, filtered_peaks, software_versions, write_run,
+    atomic_write_text,
+    compute_metrics,
+    filtered_peaks,
+    software_versions,
+    write_run,
 )
 from .scenario import Scenario, _strip_none, validate
 from .simulator import RunResult, Simulator
@@ -61,8 +65,11 @@ def run_setup(setup: Setup, out_dir: Path | None = None, progress: bool = False)
     stuck_c = arrays["state_c"] == 0
     residual = float(np.abs(arrays["delta_s"][stuck_c]).max()) if stuck_c.any() else 0.0
     arrays["delta_s"][stuck_c] = 0.0
-    metrics = (compute_metrics(arrays, setup.path, setup.t_end, setup.plant.tip.R)
-               if arrays["t"].size >= 2 else {})
+    metrics = (
+        compute_metrics(arrays, setup.path, setup.t_end, setup.plant.tip.R)
+        if arrays["t"].size >= 2
+        else {}
+    )
     summary = {
         "scenario": setup.scenario.name,
         "description": setup.scenario.params.get("description", ""),
@@ -91,7 +98,9 @@ def run_setup(setup: Setup, out_dir: Path | None = None, progress: bool = False)
     return RunOutput(setup, result, summary, Path(out_dir) if out_dir is not None else None)
 
 
-def run_scenario(scenario: Scenario, out_dir: Path | None = None, progress: bool = False) -> RunOutput:
+def run_scenario(
+    scenario: Scenario, out_dir: Path | None = None, progress: bool = False
+) -> RunOutput:
     """Build and run one scenario."""
     return run_setup(build(scenario), out_dir, progress)
 
@@ -111,12 +120,14 @@ def study_samples(scenario: Scenario) -> list[dict[str, Any]]:
     out = []
     for i in range(st["samples"]):
         u = rng.uniform(1 - r, 1 + r, size=2 * n_links + 1)
-        out.append({
-            "label": f"random-{i:02d}",
-            "link_length_scale": u[:n_links].tolist(),
-            "link_mass_scale": u[n_links : 2 * n_links].tolist(),
-            "object_mass_scale": float(u[-1]),
-        })
+        out.append(
+            {
+                "label": f"random-{i:02d}",
+                "link_length_scale": u[:n_links].tolist(),
+                "link_mass_scale": u[n_links : 2 * n_links].tolist(),
+                "object_mass_scale": float(u[-1]),
+            }
+        )
     if st["one_at_a_time"]:
         names = [f"l{i + 1}" for i in range(n_links)] + [f"m{i + 1}" for i in range(n_links)]
         for j, name in enumerate(names + ["m_o"]):
@@ -131,9 +142,14 @@ def study_samples(scenario: Scenario) -> list[dict[str, Any]]:
                     ms[j - n_links] = value
                 else:
                     mo = value
-                out.append({"label": f"{name}{tag}{int(round(r * 100))}%",
-                            "link_length_scale": ls, "link_mass_scale": ms,
-                            "object_mass_scale": mo})
+                out.append(
+                    {
+                        "label": f"{name}{tag}{int(round(r * 100))}%",
+                        "link_length_scale": ls,
+                        "link_mass_scale": ms,
+                        "object_mass_scale": mo,
+                    }
+                )
     return out
 
 
@@ -151,8 +167,9 @@ def run_study(scenario: Scenario, out_dir: Path, progress: bool = False) -> dict
     for sample in iterator:
         raw = copy.deepcopy(base)
         raw["name"] = f"{scenario.name}/{sample['label']}"
-        raw["plant"] = {k: sample[k] for k in ("link_length_scale", "link_mass_scale",
-                                               "object_mass_scale")}
+        raw["plant"] = {
+            k: sample[k] for k in ("link_length_scale", "link_mass_scale", "object_mass_scale")
+        }
         sub = validate(_strip_none(raw), scenario.source)
         t0 = time.perf_counter()
         try:
@@ -161,15 +178,24 @@ def run_study(scenario: Scenario, out_dir: Path, progress: bool = False) -> dict
             status = run.summary["status"]
         except Exception as exc:  # a sample whose start cannot be built is reported, not hidden
             m, status = {}, f"not run: {exc}"
-        rows.append({
-            **sample, "status": status, "wall_time_s": time.perf_counter() - t0,
-            "peak_N_c": m.get("peak_N_c"), "final_N_c": m.get("final_N_c"),
-            "max_tracking_error_m": m.get("max_tracking_error_m"),
-            "rms_tracking_error_m": m.get("rms_tracking_error_m"),
-            "slip_stop_time_s": m.get("slip_stop_time_s"),
-            "peak_delta_s": m.get("peak_delta_s"),
-        })
-    study = {"scenario": scenario.name, "study": scenario.params["study"], "samples": rows,
-             "versions": software_versions()}
+        rows.append(
+            {
+                **sample,
+                "status": status,
+                "wall_time_s": time.perf_counter() - t0,
+                "peak_N_c": m.get("peak_N_c"),
+                "final_N_c": m.get("final_N_c"),
+                "max_tracking_error_m": m.get("max_tracking_error_m"),
+                "rms_tracking_error_m": m.get("rms_tracking_error_m"),
+                "slip_stop_time_s": m.get("slip_stop_time_s"),
+                "peak_delta_s": m.get("peak_delta_s"),
+            }
+        )
+    study = {
+        "scenario": scenario.name,
+        "study": scenario.params["study"],
+        "samples": rows,
+        "versions": software_versions(),
+    }
     atomic_write_text(out_dir / "study.json", json.dumps(study, indent=2))
     return study

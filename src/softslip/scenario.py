@@ -132,9 +132,16 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     "sim": {
         "dt": (_pos, _POS + " [s]", REQUIRED),
         "t_end": (_pos, _POS + " [s]", REQUIRED),
-        "slip_kinematics": (_one_of("consistent", "paper"), "'consistent' or 'paper'", "consistent"),
-        "incipient_rule": (_one_of("paper", "max-dissipation"), "'paper' or 'max-dissipation'",
-                           "max-dissipation"),
+        "slip_kinematics": (
+            _one_of("consistent", "paper"),
+            "'consistent' or 'paper'",
+            "consistent",
+        ),
+        "incipient_rule": (
+            _one_of("paper", "max-dissipation"),
+            "'paper' or 'max-dissipation'",
+            "max-dissipation",
+        ),
         "g": (_pos, _POS + " [m/s^2]", 9.81),
     },
     "plant": {
@@ -235,7 +242,11 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
         for key, (check, valid, default) in spec.items():
             if key in table:
                 value = table[key]
-                if isinstance(value, int) and not isinstance(value, bool) and valid.startswith("a finite"):
+                if (
+                    isinstance(value, int)
+                    and not isinstance(value, bool)
+                    and valid.startswith("a finite")
+                ):
                     value = float(value)
                 if not check(value):
                     raise _err(source, section, key, table[key], valid)
@@ -261,7 +272,11 @@ def _cross_checks(p: dict, source: str) -> None:
     for key in PATH_KEYS[kind]:
         if p["path"][key] is None:
             raise ScenarioError(f"{source}: [path] kind = {kind!r} needs key {key!r}")
-    extra = [k for k, v in p["path"].items() if k != "kind" and v is not None and k not in PATH_KEYS[kind]]
+    extra = [
+        k
+        for k, v in p["path"].items()
+        if k != "kind" and v is not None and k not in PATH_KEYS[kind]
+    ]
     if extra:
         raise ScenarioError(f"{source}: [path] keys {extra} do not apply to kind = {kind!r}")
     for i, region in enumerate(p["ground"]["regions"]):
@@ -272,7 +287,9 @@ def _cross_checks(p: dict, source: str) -> None:
                 )
         for key in ("y_min", "y_max", "mu"):
             if key not in region or not _num(region[key]):
-                raise _err(source, "ground", f"regions[{i}].{key}", region.get(key), "a finite number")
+                raise _err(
+                    source, "ground", f"regions[{i}].{key}", region.get(key), "a finite number"
+                )
         if not region["y_min"] < region["y_max"]:
             raise _err(source, "ground", f"regions[{i}]", region, "a band with y_min < y_max")
         if region["mu"] < 0:

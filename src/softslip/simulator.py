@@ -118,8 +118,13 @@ class Simulator:
             raise ParameterError("a system with a finger needs a drive (controller or torques)")
         self.n = system.finger.n if system.finger is not None else 0
         n = self.n
-        self._sl = (slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + 3),
-                    slice(2 * n + 3, 2 * n + 6), slice(2 * n + 6, 2 * n + 10))
+        self._sl = (
+            slice(0, n),
+            slice(n, 2 * n),
+            slice(2 * n, 2 * n + 3),
+            slice(2 * n + 3, 2 * n + 6),
+            slice(2 * n + 6, 2 * n + 10),
+        )
         self.size = 2 * n + 10
 
     # ------------------------------------------------------------------ evaluation
@@ -127,8 +132,11 @@ class Simulator:
         if frozen is None and self._cache is not None:
             c_t, c_y, c_stuck, c_version, result = self._cache
             self._cache = None
-            if c_t == t and c_stuck == tuple(stuck) and c_version == self._drive_version() and (
-                np.array_equal(c_y, y)
+            if (
+                c_t == t
+                and c_stuck == tuple(stuck)
+                and c_version == self._drive_version()
+                and (np.array_equal(c_y, y))
             ):
                 return result
         sys = self.system
@@ -154,9 +162,13 @@ class Simulator:
     def _check_d(self, d: float, t: float) -> None:
         R = self.system.finger.tip.R
         if not 0.0 < d < R:
-            what = "lifted off the object (d >= R)" if d >= R else "went through the object (d <= 0)"
+            what = (
+                "lifted off the object (d >= R)" if d >= R else "went through the object (d <= 0)"
+            )
             when = f"near t = {t:.6g} s" if math.isfinite(t) else "inside a step"
-            raise _Stop(f"stopped {when}: the tip {what}: d = {d:.6g} m, valid range (0, R = {R} m)")
+            raise _Stop(
+                f"stopped {when}: the tip {what}: d = {d:.6g} m, valid range (0, R = {R} m)"
+            )
 
     def _drive_version(self) -> int:
         return getattr(self.drive, "version", 0) if self.drive is not None else 0
@@ -181,16 +193,25 @@ class Simulator:
         sol1, m1, f1, out1 = self._eval(t + h, y1, tuple(stuck), frozen)
         if self._load_ratios(sol1, modes) < 1.0:
             if last:
-                fb = (sol1.s_c.copy() if m1[0] == SLIPPAGE and self.n else None,
-                      sol1.s_g.copy() if m1[1] == SLIPPAGE else None)
+                fb = (
+                    sol1.s_c.copy() if m1[0] == SLIPPAGE and self.n else None,
+                    sol1.s_g.copy() if m1[1] == SLIPPAGE else None,
+                )
                 if all(m != INCIPIENT for m in m1):
                     if sol1.terms is not None:
-                        sol1.terms = FingerTerms(**{
-                            k: (v.copy() if isinstance(v, np.ndarray) else v)
-                            for k, v in vars(sol1.terms).items()
-                        })
-                    self._cache = (t + h, y1.copy(), tuple(stuck), self._drive_version(),
-                                   (sol1, m1, fb, out1))
+                        sol1.terms = FingerTerms(
+                            **{
+                                k: (v.copy() if isinstance(v, np.ndarray) else v)
+                                for k, v in vars(sol1.terms).items()
+                            }
+                        )
+                    self._cache = (
+                        t + h,
+                        y1.copy(),
+                        tuple(stuck),
+                        self._drive_version(),
+                        (sol1, m1, fb, out1),
+                    )
             return None
 
         def g(tau):
@@ -236,8 +257,12 @@ class Simulator:
         v_o = y[s_vo]
         p_g = float(sol.F_g[:3] @ v_o)
         if n:
-            yd[s_e] = (float(sol.tau @ y[s_vr]), float(sol.F_c[:3] @ sol.s_c), p_g,
-                       -self.system.finger.tip.C_eq * sol.d_dot ** 2)
+            yd[s_e] = (
+                float(sol.tau @ y[s_vr]),
+                float(sol.F_c[:3] @ sol.s_c),
+                p_g,
+                -self.system.finger.tip.C_eq * sol.d_dot**2,
+            )
         else:
             yd[s_e] = (0.0, 0.0, p_g, 0.0)
         return yd
@@ -313,7 +338,9 @@ class Simulator:
             return
         R = sys.finger.tip.R
         if not 0.0 < sol.d < R:
-            raise _Stop(f"stopped at t = {t:.6g} s: tip distance d = {sol.d:.6g} m outside (0, R = {R} m)")
+            raise _Stop(
+                f"stopped at t = {t:.6g} s: tip distance d = {sol.d:.6g} m outside (0, R = {R} m)"
+            )
         r_ratio = math.sqrt(max(R * R - sol.d * sol.d, 0.0)) / R
         if r_ratio > R_BOTTOM_OUT:
             raise _Stop(
@@ -368,14 +395,27 @@ class Simulator:
 
         N = n_steps + 1
         rec = {
-            "t": np.zeros(N), "q": np.zeros((N, n + 1)), "v": np.zeros((N, n + 1)),
-            "q_o": np.zeros((N, 3)), "v_o": np.zeros((N, 3)), "x_des": np.full((N, 2), np.nan),
-            "F_c": np.zeros((N, 4)), "F_g": np.zeros((N, 4)), "tau": np.zeros((N, n)),
-            "delta_s": np.zeros(N), "N_des": np.full(N, np.nan),
-            "state_c": np.zeros(N, dtype=np.int8), "state_g": np.zeros(N, dtype=np.int8),
-            "B_c": np.full(N, np.nan), "B_g": np.zeros(N), "a_cmd": np.full((N, 3), np.nan),
-            "tip_acc": np.full((N, 3), np.nan), "s_c": np.zeros((N, 3)),
-            "lam_c": np.full(N, np.nan), "energy": np.zeros((N, 5)), "p_tip": np.zeros((N, 3)),
+            "t": np.zeros(N),
+            "q": np.zeros((N, n + 1)),
+            "v": np.zeros((N, n + 1)),
+            "q_o": np.zeros((N, 3)),
+            "v_o": np.zeros((N, 3)),
+            "x_des": np.full((N, 2), np.nan),
+            "F_c": np.zeros((N, 4)),
+            "F_g": np.zeros((N, 4)),
+            "tau": np.zeros((N, n)),
+            "delta_s": np.zeros(N),
+            "N_des": np.full(N, np.nan),
+            "state_c": np.zeros(N, dtype=np.int8),
+            "state_g": np.zeros(N, dtype=np.int8),
+            "B_c": np.full(N, np.nan),
+            "B_g": np.zeros(N),
+            "a_cmd": np.full((N, 3), np.nan),
+            "tip_acc": np.full((N, 3), np.nan),
+            "s_c": np.zeros((N, 3)),
+            "lam_c": np.full(N, np.nan),
+            "energy": np.zeros((N, 5)),
+            "p_tip": np.zeros((N, 3)),
         }
         impulse_loss = 0.0
         events: list[tuple[float, tuple[int, ...]]] = []
@@ -466,8 +506,17 @@ class Simulator:
                         # contacts held stationary over the step keep exactly zero slip
                         held = [stuck[i] and modes[i] == STATIONARY for i in (0, 1)]
                         loss = self._project(y1, held)
-                        crossing = self._stick_to_slip(t_loc, y, y1, h, stuck, modes, frozen,
-                                                       last=h_left - h <= EVENT_TOL, held=held)
+                        crossing = self._stick_to_slip(
+                            t_loc,
+                            y,
+                            y1,
+                            h,
+                            stuck,
+                            modes,
+                            frozen,
+                            last=h_left - h <= EVENT_TOL,
+                            held=held,
+                        )
                         if crossing is not None:
                             tau_ev, y_ev, loss = crossing
                             n_slip_events += 1
@@ -500,8 +549,10 @@ class Simulator:
                         sol_e, modes, fbars, _ = self._eval(t_loc, y, stuck)
                         n_reg += sol_e.regularised
                 else:
-                    raise _Stop(f"stopped at t = {t:.6g} s: more than {MAX_SUBSTEPS} sub-steps "
-                                "or events in one step (chattering contact)")
+                    raise _Stop(
+                        f"stopped at t = {t:.6g} s: more than {MAX_SUBSTEPS} sub-steps "
+                        "or events in one step (chattering contact)"
+                    )
                 # the drive's memory (Phi, a delayed F_c) takes the grid solution of t_k only now,
                 # so that the torque recorded at t_k is the one applied over [t_k, t_k+1]
                 if self.drive is not None:
@@ -518,8 +569,12 @@ class Simulator:
         wall = time.perf_counter() - start
         m = k_done + 1
         arrays = {key: val[:m] for key, val in rec.items()}
-        extra: dict = {"events": events, "n_stick_tests": n_stick_tests,
-                       "n_substeps": n_substeps, "n_stick_to_slip_events": n_slip_events}
+        extra: dict = {
+            "events": events,
+            "n_stick_tests": n_stick_tests,
+            "n_substeps": n_substeps,
+            "n_stick_to_slip_events": n_slip_events,
+        }
         if self.drive is not None and hasattr(self.drive, "n_damped"):
             extra["n_damped"] = int(self.drive.n_damped)
         return RunResult(arrays, status, max(m - 1, 0), n_events, n_reg, wall, dt, t_end, extra)

@@ -25,8 +25,8 @@ With a same-step controller on an exact model both contacts stationary make Eq. 
 (the finger is a perfect position source; F_c cancels from the finger rows, or nearly so, to
 a relative 1e-9, when the model errs only in masses or in lengths that J does not see), or
 badly conditioned (condition number above 1e12, when a length error leaves F_c in only some
-finger rows). Then, and only then, the stationary rows are regularised as ``q_s'' + eps W F = 0`` (eps = 1e-9, W =
-diag(1, 1, lambda^2)): the limit of a very stiff tangential compliance, whose forces give the
+finger rows). Then, and only then, the stationary rows are regularised as
+``q_s'' + eps W F = 0`` (eps = 1e-9, W = diag(1, 1, lambda^2)): the limit of a very stiff tangential compliance, whose forces give the
 direction f_bar and a B >> 1 that the procedure above resolves.
 """
 
@@ -238,12 +238,18 @@ class System:
         tip = self.tip
         M, h, J = terms.M, terms.h, terms.J
         iq, iqs, iqo, iFc, iFg = (
-            slice(0, n + 1), slice(n + 1, n + 4), slice(n + 4, n + 7),
-            slice(n + 7, n + 11), slice(n + 11, n + 15),
+            slice(0, n + 1),
+            slice(n + 1, n + 4),
+            slice(n + 4, n + 7),
+            slice(n + 7, n + 11),
+            slice(n + 11, n + 15),
         )
         r1, r2, r3, r4, r5 = (
-            slice(0, n + 1), slice(n + 1, n + 5), slice(n + 5, n + 9),
-            slice(n + 9, n + 12), slice(n + 12, n + 15),
+            slice(0, n + 1),
+            slice(n + 1, n + 5),
+            slice(n + 5, n + 9),
+            slice(n + 9, n + 12),
+            slice(n + 12, n + 15),
         )
         # 1. finger: M q'' - (J^T + B K) F_c = B tau0 - h
         A[r1, iq] = M
@@ -350,8 +356,13 @@ class System:
         def split(x):
             n = self.n
             if has_tip:
-                return (x[: n + 1], x[n + 1 : n + 4], x[n + 4 : n + 7], x[n + 7 : n + 11],
-                        x[n + 11 : n + 15])
+                return (
+                    x[: n + 1],
+                    x[n + 1 : n + 4],
+                    x[n + 4 : n + 7],
+                    x[n + 7 : n + 11],
+                    x[n + 11 : n + 15],
+                )
             return None, None, x[0:3], None, x[3:7]
 
         lam_g = mu_g = 0.0
@@ -381,8 +392,9 @@ class System:
                 modes[k] = INCIPIENT
                 fbars[k] = (Fc if k == 0 else Fg)[:3].copy()
                 if self.incipient_rule == "max-dissipation":
-                    fbars[k] = self._max_dissipation(run, split, modes, fbars, k,
-                                                     lam_c if k == 0 else lam_g)
+                    fbars[k] = self._max_dissipation(
+                        run, split, modes, fbars, k, lam_c if k == 0 else lam_g
+                    )
             # a sliding contact keeps its start twist as the reference of the step (see _continued)
             if has_tip and modes[0] == SLIPPAGE:
                 fbars[0] = s_c.copy()
@@ -391,7 +403,6 @@ class System:
             modes, fbars = tuple(modes), tuple(fbars)
         qdd, qsdd, qodd, Fc, Fg = split(x)
         if has_tip:
-            n = self.n
             tau = tau0 + K @ Fc
             B_c = self.tip.law.load_ratio(Fc[:3], Fc[3], mu_c, lam_c)
         else:
@@ -400,9 +411,25 @@ class System:
             Fc = np.zeros(4)
         B_g = self.ground.law.load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
         sol = Solution(
-            qdd=qdd, qsdd=qsdd, qodd=qodd, F_c=Fc, F_g=Fg, tau=tau, s_c=s_c, s_g=v_o,
-            lam_c=lam_c, lam_g=lam_g, mu_c=mu_c, mu_g=mu_g, B_c=B_c, B_g=B_g,
-            state_c=modes[0], state_g=modes[1], d=d, d_dot=d_dot,
-            terms=t_pack[0] if t_pack else None, regularised=reg,
+            qdd=qdd,
+            qsdd=qsdd,
+            qodd=qodd,
+            F_c=Fc,
+            F_g=Fg,
+            tau=tau,
+            s_c=s_c,
+            s_g=v_o,
+            lam_c=lam_c,
+            lam_g=lam_g,
+            mu_c=mu_c,
+            mu_g=mu_g,
+            B_c=B_c,
+            B_g=B_g,
+            state_c=modes[0],
+            state_g=modes[1],
+            d=d,
+            d_dot=d_dot,
+            terms=t_pack[0] if t_pack else None,
+            regularised=reg,
         )
         return sol, modes, fbars

@@ -33,11 +33,23 @@ def test_run_writes_the_contract(tmp_path, capsys):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "ok" and s["scenario"] == "paper-s1"
     assert s["t_end"] == 0.05 and s["parameters"]["sim"]["t_end"] == 0.05
-    for key in ("max_tracking_error_m", "rms_tracking_error_m", "max_path_deviation_m",
-                "path_length_m", "peak_delta_s", "peak_delta_s_time_s", "slip_stop_time_s",
-                "final_delta_s", "final_N_c", "peak_abs_tau", "tip_compression_min_m",
-                "tip_compression_max_m", "peak_abs_M_c", "n_state_switches_c",
-                "n_state_switches_g"):
+    for key in (
+        "max_tracking_error_m",
+        "rms_tracking_error_m",
+        "max_path_deviation_m",
+        "path_length_m",
+        "peak_delta_s",
+        "peak_delta_s_time_s",
+        "slip_stop_time_s",
+        "final_delta_s",
+        "final_N_c",
+        "peak_abs_tau",
+        "tip_compression_min_m",
+        "tip_compression_max_m",
+        "peak_abs_M_c",
+        "n_state_switches_c",
+        "n_state_switches_g",
+    ):
         assert key in s["metrics"], key
     assert s["versions"]["pin"] and s["wall_time_s"] > 0
     assert not list(out.glob(".*.tmp"))
@@ -45,8 +57,24 @@ def test_run_writes_the_contract(tmp_path, capsys):
 
 def test_set_overrides_a_value(tmp_path):
     out = tmp_path / "run"
-    assert main(["run", "paper-s1", "--t-end", "0.02", "--out", str(out), "--quiet",
-                 "--set", "controller.N_ini=0.5", "--set", 'controller.reading="same-step"']) == 0
+    assert (
+        main(
+            [
+                "run",
+                "paper-s1",
+                "--t-end",
+                "0.02",
+                "--out",
+                str(out),
+                "--quiet",
+                "--set",
+                "controller.N_ini=0.5",
+                "--set",
+                'controller.reading="same-step"',
+            ]
+        )
+        == 0
+    )
     s = json.loads((out / "summary.json").read_text())
     assert s["parameters"]["controller"]["N_ini"] == 0.5
     with np.load(out / "result.npz") as data:
@@ -67,14 +95,29 @@ def _base() -> str:
     "case, edit, phrase",
     [
         ("bad TOML", lambda s: s.replace("[tip]", "[tip"), "bad TOML"),
-        ("unknown key", lambda s: s.replace("[tip]", "[tip]\nstiffness = 3.0"), "unknown key 'stiffness'"),
+        (
+            "unknown key",
+            lambda s: s.replace("[tip]", "[tip]\nstiffness = 3.0"),
+            "unknown key 'stiffness'",
+        ),
         ("out of range", lambda s: s.replace("mu = 0.5 ", "mu = -0.5 "), "[tip] mu = -0.5"),
-        ("unreachable start", lambda s: s.replace("A = 0.32", "A = 0.9").replace(
-            "B = -0.0905", "B = -0.5").replace("a = [-0.0813", "a = [-0.2"), "out of reach"),
-        ("path leaves workspace", lambda s: s.replace(
-            'kind = "ellipse"\nA = 0.32\nB = -0.0905\na = [-0.0813, 0.0, 0.1219, -0.0406]',
-            'kind = "line"\np0 = [0.14, -0.08]\np1 = [0.6, -0.08]\nduration = 0.1'),
-         "leaves the finger's workspace"),
+        (
+            "unreachable start",
+            lambda s: (
+                s.replace("A = 0.32", "A = 0.9")
+                .replace("B = -0.0905", "B = -0.5")
+                .replace("a = [-0.0813", "a = [-0.2")
+            ),
+            "out of reach",
+        ),
+        (
+            "path leaves workspace",
+            lambda s: s.replace(
+                'kind = "ellipse"\nA = 0.32\nB = -0.0905\na = [-0.0813, 0.0, 0.1219, -0.0406]',
+                'kind = "line"\np0 = [0.14, -0.08]\np1 = [0.6, -0.08]\nduration = 0.1',
+            ),
+            "leaves the finger's workspace",
+        ),
     ],
 )
 def test_bad_input_exits_nonzero_and_writes_nothing(tmp_path, capsys, case, edit, phrase):
@@ -103,8 +146,19 @@ def test_unknown_scenario_lists_builtins(capsys):
 def test_in_run_failure_exits_one_with_status(tmp_path, capsys):
     # the one-step-delayed sensor at 1 ms is unstable (model notes): the tip lifts off
     out = tmp_path / "o"
-    code = main(["run", "paper-s1", "--out", str(out), "--quiet", "--t-end", "0.6",
-                 "--set", 'controller.reading="delayed"'])
+    code = main(
+        [
+            "run",
+            "paper-s1",
+            "--out",
+            str(out),
+            "--quiet",
+            "--t-end",
+            "0.6",
+            "--set",
+            'controller.reading="delayed"',
+        ]
+    )
     assert code == 1
     s = json.loads((out / "summary.json").read_text())
     assert s["status"].startswith("tip lift-off at t = ")

@@ -144,3 +144,36 @@ def test_html_of_a_2s_run_is_small(tmp_path):
     assert "http://" not in text.split("<script>", 1)[0]  # nothing external in the head
     assert "softslipReplay" in text and '"frames": 61' in text
     assert not list(html.parent.glob(".*.tmp")), "temporary file left behind"
+
+
+@pytest.mark.parametrize("mode", ["static", "live"])
+def test_a_state_that_never_changes_is_shown(page, scratch_run, tmp_path, mode):
+    """Regression: the first sample is incipient slip, all others slippage (as in a real run).
+
+    The first frame's static pose and every key show slippage; three.js' mixer only writes a
+    property whose computed value changes, so the animation must start after the static scene.
+    """
+    with np.load(scratch_run / "result.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    arrays["state_c"] = np.full_like(arrays["state_c"], 2)
+    arrays["state_c"][0] = 1
+    np.savez(scratch_run / "result.npz", **arrays)
+    run = load_run(scratch_run)
+    query = """() => ['stationary', 'incipient_slip', 'slippage'].map(
+                   n => viewer.scene.getObjectByName('contact').getObjectByName(n).visible)"""
+
+    def check() -> None:
+        wait_ready(page)
+        for t in (0.0, run.duration / 2, run.duration):
+            seek(page, t)
+            assert page.evaluate(query) == [False, False, True], (mode, t)
+
+    if mode == "static":
+        page.goto(write_static_html(scratch_run, tmp_path / "r.html").as_uri())
+        check()
+    else:
+        from softslip_viz import serve
+
+        with serve(scratch_run) as live:
+            page.goto(live.url)
+            check()

@@ -11,8 +11,6 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..errors import ParameterError
 from .base import ContactState, FrictionLaw
 from .ellipsoid import EllipsoidLaw
@@ -37,7 +35,9 @@ class FrictionRegion:
 
     def __post_init__(self) -> None:
         _check("ground region mu", self.mu, positive=False)
-        if not (math.isfinite(self.y_min) and math.isfinite(self.y_max) and self.y_min < self.y_max):
+        if not (
+            math.isfinite(self.y_min) and math.isfinite(self.y_max) and self.y_min < self.y_max
+        ):
             raise ParameterError(
                 f"ground region needs finite y_min < y_max, got {self.y_min!r}, {self.y_max!r}"
             )

@@ -5,6 +5,13 @@ from .controller import Gains, SlipController
 from .paths import CirclePath, EllipsePath, LinePath, Path
 
 __all__ = [
-    "CirclePath", "ConstantTorque", "Drive", "DriveOutput", "EllipsePath", "Gains", "LinePath",
-    "Path", "SlipController",
+    "CirclePath",
+    "ConstantTorque",
+    "Drive",
+    "DriveOutput",
+    "EllipsePath",
+    "Gains",
+    "LinePath",
+    "Path",
+    "SlipController",
 ]

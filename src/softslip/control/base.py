@@ -33,7 +33,7 @@ class DriveOutput:
 class Drive(ABC):
     """A joint-torque source for the finger; may keep internal state between steps."""
 
-    def reset(self) -> None:
+    def reset(self) -> None:  # noqa: B027 (optional hook, default: no memory)
         """Restore the initial internal state before a run."""
 
     @abstractmethod
@@ -43,10 +43,10 @@ class Drive(ABC):
         ``slip`` is (s_c, lambda_c): the tip's sliding twist and the current lambda_c [m].
         """
 
-    def step_start(self, t: float, sol) -> None:
+    def step_start(self, t: float, sol) -> None:  # noqa: B027 (optional hook)
         """Called with the grid solution at t_k before the step [t_k, t_k+1] is integrated."""
 
-    def step_end(self, t: float, sol) -> None:
+    def step_end(self, t: float, sol) -> None:  # noqa: B027 (optional hook)
         """Called with the grid solution at t_k after the step [t_k, t_k+1] was integrated."""
 
 

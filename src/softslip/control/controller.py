@@ -60,7 +60,9 @@ class Gains:
         for name in ("K_Tv", "K_Tp", "K_Nv", "K_Np", "K_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ParameterError(f"controller.{name} must be a finite number >= 0, got {value!r}")
+                raise ParameterError(
+                    f"controller.{name} must be a finite number >= 0, got {value!r}"
+                )
 
 
 @dataclass
@@ -91,9 +93,13 @@ class SlipController(Drive):
 
     def __post_init__(self) -> None:
         if self.reading not in READINGS:
-            raise ParameterError(f"controller.reading must be one of {READINGS}, got {self.reading!r}")
+            raise ParameterError(
+                f"controller.reading must be one of {READINGS}, got {self.reading!r}"
+            )
         if not (math.isfinite(self.N_ini) and self.N_ini > 0):
-            raise ParameterError(f"controller.N_ini must be a finite number > 0 N, got {self.N_ini!r}")
+            raise ParameterError(
+                f"controller.N_ini must be a finite number > 0 N, got {self.N_ini!r}"
+            )
         self.reset()
 
     def reset(self) -> None:

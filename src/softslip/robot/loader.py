@@ -108,7 +108,9 @@ def load_finger(
         for name, value in locked.items():
             if not model.existJointName(name):
                 names = [model.names[j] for j in range(1, model.njoints)]
-                raise ModelError(f"{urdf_path}: locked joint {name!r} does not exist; joints: {names}")
+                raise ModelError(
+                    f"{urdf_path}: locked joint {name!r} does not exist; joints: {names}"
+                )
             if not math.isfinite(value):
                 raise ModelError(f"{urdf_path}: locked joint {name!r} value must be finite")
             jid = model.getJointId(name)

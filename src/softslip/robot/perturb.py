@@ -42,7 +42,9 @@ def perturb_finger(
         for i in range(model.nframes):
             frame = model.frames[i]
             if frame.parentJoint == j:
-                frame.placement = pin.SE3(frame.placement.rotation, frame.placement.translation * s_l)
+                frame.placement = pin.SE3(
+                    frame.placement.rotation, frame.placement.translation * s_l
+                )
                 model.frames[i] = frame
     return Finger(
         model=model,
