@@ -40,7 +40,9 @@ def resolve_source(source: str | os.PathLike) -> tuple[Path, list[str]]:
             f"give a path to a .urdf file or one of: {', '.join(sorted(ROBOTS))}"
         )
     loader = ROBOTS[text]()
-    return Path(loader.df_path).resolve(), [str(Path(loader.model_path).resolve())]
+    robots = Path(loader.model_path).resolve()
+    # meshes are named package://example-robot-data/robots/...: the share/ folder resolves them
+    return Path(loader.df_path).resolve(), [str(robots), str(robots.parents[1])]
 
 
 def _check_meshes(urdf_path: Path, package_dirs: Sequence[str]) -> None:

@@ -1,0 +1,303 @@
+"""The limit-surface contact layer: the ellipsoid law (Eq. 1-5), Table 1 and stiction.
+
+* EllipsoidLaw: property tests (hypothesis) of Eq. 4-5 and of the Table-1 rows.
+* Contact / FrictionRegion: parameter validation.
+* Table 1 through System.solve: the object alone at rest and sliding.
+* Stiction is exact: a constant push inside the ground's limit surface leaves the object at rest
+  with zero drift (bit-for-bit) over 1 s; a push just outside makes the ground contact go
+  stationary (hypothesis rejected) -> incipient slip (on the surface) -> slippage.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from softslip.contact import Contact, ContactState, EllipsoidLaw, FrictionRegion
+from softslip.control import ConstantTorque
+from softslip.errors import ParameterError
+from softslip.simulator import InitialState, Simulator
+from softslip.system import System
+
+STAT, INC, SLIP = ContactState.STATIONARY, ContactState.INCIPIENT, ContactState.SLIPPAGE
+LAW = EllipsoidLaw()
+
+finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
+twists = st.tuples(finite, finite, finite).filter(lambda s: math.hypot(*s) > 1e-6)
+mus = st.floats(0.01, 2.0)
+lams = st.floats(1e-3, 0.2)
+normals = st.floats(1e-3, 100.0)
+
+
+def _norm(f, lam):
+    return math.sqrt(f[0] ** 2 + f[1] ** 2 + (f[2] / lam) ** 2)
+
+
+# ---------------------------------------------------------------- the ellipsoid law
+@settings(max_examples=300, deadline=None)
+@given(twists, mus, lams, normals)
+def test_slippage_wrench_is_eq5_on_the_surface(s, mu, lam, N):
+    s = np.array(s)
+    f = LAW.wrench(s, N, mu, lam)
+    speed = math.sqrt(s[0] ** 2 + s[1] ** 2 + (lam * s[2]) ** 2)
+    expected = -mu * N * np.array([s[0], s[1], lam * lam * s[2]]) / speed
+    np.testing.assert_allclose(f, expected, rtol=1e-12, atol=1e-14 * mu * N)
+    # on the limit surface (Eq. 1)
+    assert LAW.load_ratio(f, N, mu, lam) == pytest.approx(1.0, rel=1e-12)
+    assert _norm(f, lam) == pytest.approx(mu * N, rel=1e-12)
+    # dissipative, with power -mu N |s|_lambda
+    power = float(f @ s)
+    assert power == pytest.approx(-mu * N * speed, rel=1e-12)
+    # Coulomb: independent of the sliding speed
+    np.testing.assert_allclose(LAW.wrench(7.3 * s, N, mu, lam), f, rtol=1e-12, atol=1e-15)
+    # the Table-1 slippage row gives the same wrench: F_t + beta_22 N = 0
+    row = LAW.slippage(s, mu, lam)
+    assert (row.beta_1, row.beta_21) == (0.0, 1.0)
+    np.testing.assert_allclose(-row.beta_22 * N, f, rtol=1e-12, atol=1e-15)
+
+
+@settings(max_examples=200, deadline=None)
+@given(twists, mus, lams, normals, st.tuples(finite, finite, finite), st.floats(0.0, 1.0))
+def test_slippage_wrench_maximises_dissipation(s, mu, lam, N, g, r):
+    """Eq. 2 (normality): no admissible wrench dissipates more power than Eq. 5's."""
+    s = np.array(s)
+    f = LAW.wrench(s, N, mu, lam)
+    g = np.array(g)
+    if _norm(g, lam) == 0.0:
+        return
+    g = g * (r * mu * N / _norm(g, lam))  # an arbitrary wrench inside or on the surface
+    assert float(g @ s) >= float(f @ s) - 1e-12 * mu * N * (1 + np.abs(s).max())
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(finite, finite, finite).filter(lambda f: math.hypot(*f) > 1e-9), mus, lams,
+       normals)
+def test_incipient_row_puts_the_wrench_on_the_surface_along_f_bar(f_bar, mu, lam, N):
+    f_bar = np.array(f_bar)
+    row = LAW.incipient(f_bar, mu, lam)
+    assert (row.beta_1, row.beta_21) == (0.0, 1.0)
+    F = -row.beta_22 * N
+    assert LAW.load_ratio(F, N, mu, lam) == pytest.approx(1.0, rel=1e-12)
+    # a positive multiple of f_bar
+    k = mu * N / _norm(f_bar, lam)
+    np.testing.assert_allclose(F, k * f_bar, rtol=1e-12, atol=1e-15 * mu * N)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(finite, finite, finite), mus, lams, normals, st.floats(1e-3, 1e3))
+def test_load_ratio_is_eq1(f, mu, lam, N, k):
+    f = np.array(f)
+    B = LAW.load_ratio(f, N, mu, lam)
+    assert B == pytest.approx((f[0] ** 2 + f[1] ** 2 + (f[2] / lam) ** 2) / (mu * N) ** 2,
+                              rel=1e-12, abs=1e-300)
+    assert LAW.load_ratio(k * f, k * N, mu, lam) == pytest.approx(B, rel=1e-11, abs=1e-300)
+
+
+def test_stationary_row_and_zero_normal_force():
+    row = LAW.stationary()
+    assert (row.beta_1, row.beta_21) == (1.0, 0.0)
+    assert np.all(row.beta_22 == 0.0)
+    assert LAW.load_ratio(np.zeros(3), 0.0, 0.5, 0.01) == 0.0
+    assert LAW.load_ratio(np.array([0.0, 0.0, 1e-12]), 0.0, 0.5, 0.01) == math.inf
+
+
+# ---------------------------------------------------------------- Contact parameters
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"mu": -0.1, "lam": 0.05}, ("mu", ">= 0")),
+        ({"mu": float("nan"), "lam": 0.05}, ("mu", ">= 0")),
+        ({"mu": float("inf"), "lam": 0.05}, ("mu", ">= 0")),
+        ({"mu": 0.1, "lam": 0.0}, ("lambda", "> 0")),
+        ({"mu": 0.1, "lam": -0.05}, ("lambda", "> 0")),
+        ({"mu": 0.1, "lam": float("nan")}, ("lambda", "> 0")),
+        ({"mu": 0.1}, ("lam",)),
+    ],
+)
+def test_contact_rejects_bad_parameters(kwargs, words):
+    with pytest.raises(ParameterError) as info:
+        Contact("ground", **kwargs)
+    for word in words:
+        assert word in str(info.value)
+
+
+def test_friction_regions():
+    with pytest.raises(ParameterError, match="mu"):
+        FrictionRegion(0.0, 1.0, -0.2)
+    with pytest.raises(ParameterError, match="y_min < y_max"):
+        FrictionRegion(0.1, 0.1, 0.2)
+    c = Contact("ground", mu=0.1, lam=0.05, regions=[FrictionRegion(-0.02, 0.02, 0.3)])
+    assert c.mu_at(0.0) == 0.3
+    assert c.mu_at(0.02) == 0.1  # open band
+    assert c.mu_at(-0.5) == 0.1
+
+
+# ---------------------------------------------------------------- Table 1, object alone
+def test_object_alone_at_rest_is_stationary_with_its_weight(box):
+    system = System(box, Contact("ground", mu=0.1, lam=box.lambda_g))
+    sol, modes, _ = system.solve(None, None, np.array([0.1, 0.2, 0.3]), np.zeros(3), None, None,
+                                 (False, True))
+    assert modes[1] == STAT
+    assert np.all(sol.qodd == 0.0)
+    np.testing.assert_array_equal(sol.F_g[:3], 0.0)
+    assert sol.F_g[3] == pytest.approx(box.mass * box.g, rel=1e-14)
+    assert sol.B_g == 0.0
+
+
+@pytest.mark.parametrize("v", [(0.1, 0.0, 0.0), (0.0, 0.0, -2.0), (0.03, -0.04, 1.5)])
+def test_object_alone_sliding_is_slippage_on_the_surface(box, v):
+    mu = 0.3
+    system = System(box, Contact("ground", mu=mu, lam=box.lambda_g))
+    v = np.array(v)
+    sol, modes, _ = system.solve(None, None, np.zeros(3), v, None, None, (False, False))
+    assert modes[1] == SLIP
+    N = box.mass * box.g
+    np.testing.assert_allclose(sol.F_g[:3], LAW.wrench(v, N, mu, box.lambda_g), rtol=1e-12)
+    np.testing.assert_allclose(sol.qodd * np.diag(box._M3), sol.F_g[:3], rtol=1e-12, atol=1e-15)
+    assert sol.B_g == pytest.approx(1.0, rel=1e-12)
+
+
+# ---------------------------------------------------------------- stiction with a push
+def _ground_wrench_holding(a, k):
+    """The ground wrench that keeps the object at rest against the tip's wrench at record k:
+    F_g = B_c F_c + h_o (Eq. 12.2 with q_o'' = 0), moments about the object's COM."""
+    F_c, q_o, p = a["F_c"][k], a["q_o"][k], a["p_tip"][k]
+    return np.array([F_c[0], F_c[1],
+                     F_c[2] + (q_o[1] - p[1]) * F_c[0] + (p[0] - q_o[0]) * F_c[1]])
+
+
+def test_constant_push_inside_the_surface_leaves_the_object_exactly_at_rest(make_coupled,
+                                                                             sliding_push):
+    """The tip slides over the box for 1 s, pushing it with mu_c N_c = 0.025 N (B_g ~ 0.06)."""
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.1)
+    run = sliding_push(cs, v_tip=(0.03, 0.0, 0.0), dt=1e-3, t_end=1.0)
+    a = run.arrays
+    assert run.ok, run.status
+    assert a["t"][-1] == pytest.approx(1.0)
+    # the push: the tip slides the whole time, its friction on the limit surface
+    assert np.all(a["state_c"] == SLIP)
+    assert np.all(a["delta_s"] > 0.02)
+    assert np.allclose(a["B_c"], 1.0, rtol=1e-9)
+    push = np.hypot(a["F_c"][:, 0], a["F_c"][:, 1])
+    assert np.all(push > 0.9 * 0.5 * 0.05)
+    # ... inside the ground's surface
+    assert np.all(a["state_g"] == STAT)
+    assert 0.01 < a["B_g"].min() and a["B_g"].max() < 0.1
+    # exact zeros: no drift of the pose, no velocity, at every step
+    assert np.array_equal(a["q_o"], np.tile(cs.qo0, (len(a["t"]), 1)))
+    assert np.all(a["v_o"] == 0.0)
+    # the ground holds the object: F_g balances the tip's wrench (the object does not accelerate)
+    hold = np.array([_ground_wrench_holding(a, k) for k in range(len(a["t"]))])
+    np.testing.assert_allclose(a["F_g"][:, :3], hold, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(a["F_g"][:, 3], cs.obj.mass * cs.obj.g + a["F_c"][:, 3], rtol=1e-12)
+    assert a["energy"][-1, 2] == 0.0  # the ground does no work
+
+
+def test_push_just_outside_goes_stationary_incipient_slippage(make_coupled, sliding_push):
+    """Tip friction 5 % above the ground's capacity from t = 0: Table 1 rejects 'stationary'."""
+    mu_c, mu_g = 0.5, 0.1
+    # mu_c N = sqrt(1.05) mu_g (m g + N): B_g of the stationary hypothesis is about 1.05
+    k = math.sqrt(1.05) * mu_g
+    cs0 = make_coupled(N_ini=0.05)
+    m_g = cs0.obj.mass * cs0.obj.g
+    N = k * m_g / (mu_c - k)
+    cs = make_coupled(N_ini=N, mu_c=mu_c, mu_g=mu_g)
+    run = sliding_push(cs, v_tip=(0.03, 0.0, 0.0), dt=1e-3, t_end=0.02)
+    a = run.arrays
+    assert run.ok, run.status
+    # first record: the stationary hypothesis failed (B >= 1), the ground went incipient, with
+    # its wrench on the surface; from the next step on the box slides
+    assert a["state_g"][0] == INC
+    assert a["B_g"][0] == pytest.approx(1.0, rel=1e-9)
+    assert np.all(a["state_g"][1:] == SLIP)
+    assert np.all(a["v_o"][0] == 0.0) and np.all(np.abs(a["v_o"][1:, :2]).max(axis=1) > 0)
+    # the stationary hypothesis at the first record: B_g = 1.05 up to the tip's small moment
+    F_g_stat = _ground_wrench_holding(a, 0)  # what 'stationary' would need from the ground
+    B_stat = LAW.load_ratio(F_g_stat, m_g + a["F_c"][0, 3], mu_g, cs.obj.lambda_g)
+    assert 1.0 < B_stat < 1.1
+    # the incipient wrench is along that stationary wrench (Table 1, column 3)
+    f_inc = a["F_g"][0, :3]
+    cos = float(f_inc @ F_g_stat) / (np.linalg.norm(f_inc) * np.linalg.norm(F_g_stat))
+    assert cos == pytest.approx(1.0, abs=1e-9)
+    # the box moves the way it is pushed (the tip's friction on the box is along +x here)
+    assert a["q_o"][-1, 0] - cs.qo0[0] > 0.0
+
+
+def test_ramped_push_crosses_the_surface_once(make_coupled, sliding_push):
+    """N_c grows with the slip (Eq. 22): B_g rises through 1 once; stationary then slippage."""
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.1)
+    run = sliding_push(cs, v_tip=(0.03, 0.0, 0.0), K_s=20.0, dt=1e-3, t_end=0.05)
+    a = run.arrays
+    assert run.ok, run.status
+    sg = a["state_g"]
+    k = int(np.argmax(sg != STAT))
+    assert 0 < k < len(sg) - 1, sg
+    assert np.all(sg[:k] == STAT)
+    assert np.all(sg[k:] != STAT)  # never sticks again while the push grows
+    assert np.all(sg[k + 1:] == SLIP)
+    assert np.all(np.diff(a["B_g"][:k]) > 0.0) and a["B_g"][k - 1] < 1.0
+    assert np.all(a["q_o"][:k] == cs.qo0) and np.all(a["v_o"][:k] == 0.0)
+    print(f"\nramped push: ground stationary until t = {a['t'][k - 1]:.3f} s "
+          f"(B_g = {a['B_g'][k - 1]:.4f}), then {[int(x) for x in sg[k:k + 3]]}, "
+          f"stick-to-slip events located: {run.extra.get('n_stick_to_slip_events')}")
+
+
+# ---------------------------------------------------------------- the static-torque push
+REG_METRIC_BUG = (
+    "src bug: System regularises the stationary rows as q_s'' + eps diag(1, 1, lambda^2) F = 0; "
+    "the spin row is dimensionally wrong (eps lambda^2 m_z is m^4/s^2, not rad/s^2) and "
+    "inverts Eq. 4's normality metric diag(1, 1, 1/lambda^2): the statically indeterminate "
+    "part of the tip wrench goes into a huge spin moment, B_c = 69 for a push using 16 % of "
+    "the tip's capacity, and Table 1 makes the tip slip. With 1/lambda^2 both stay stationary "
+    "(B_c = 0.160, B_g = 0.453); the run then still stops ('Singular matrix') because "
+    "Simulator._project solves the rank-5 6x6 S M^-1 S^T of two stuck contacts"
+)
+
+
+def _static_hold(make_coupled, undamped_finger, f_push, N):
+    """Constant joint torques holding the tip on the box with normal force N and pushing the
+    box with the horizontal force f_push: tau = g(q) - J_c^T F, F = [-f_push, 0, N] on the
+    finger (gravity compensation plus the Jacobian transpose of the wrench)."""
+    cs = make_coupled(N_ini=N, mu_c=0.5, mu_g=0.1, finger=undamped_finger)
+    terms = cs.system.finger_terms(cs.q0, np.zeros(3))[0]
+    F = np.array([-f_push[0], -f_push[1], 0.0, N])
+    tau = terms.h[:3] - terms.J[:, :3].T @ F
+    return cs, tau
+
+
+@pytest.mark.xfail(strict=True, reason=REG_METRIC_BUG)
+def test_static_torque_push_inside_both_surfaces_is_exact_stiction(make_coupled,
+                                                                   undamped_finger):
+    N = 0.5
+    f_push = 0.1 * np.array([math.cos(0.7), math.sin(0.7)])  # 0.1 N: B_c ~ 0.16, B_g ~ 0.46
+    cs, tau = _static_hold(make_coupled, undamped_finger, f_push, N)
+    sol, modes, _ = cs.system.solve(cs.q0, np.zeros(3), cs.qo0, np.zeros(3), tau,
+                                    np.zeros((3, 4)), (True, True))
+    assert modes == (STAT, STAT), (modes, sol.B_c, sol.B_g, sol.F_c)
+    np.testing.assert_allclose(sol.F_g[:2], f_push, rtol=1e-3)
+    run = Simulator(cs.system, ConstantTorque(tau)).run(
+        InitialState(cs.q0, np.zeros(3), cs.qo0, np.zeros(3)), 1e-3, 1.0)
+    a = run.arrays
+    assert run.ok, run.status
+    assert np.all(a["state_c"] == STAT) and np.all(a["state_g"] == STAT)
+    assert np.array_equal(a["q_o"], np.tile(cs.qo0, (len(a["t"]), 1)))
+    assert np.all(a["v_o"] == 0.0)
+
+
+@pytest.mark.xfail(strict=True, reason=REG_METRIC_BUG)
+def test_static_torque_push_just_outside_the_ground_surface_slides_the_ground(make_coupled,
+                                                                             undamped_finger):
+    """B_g = 1.02 and B_c = 0.36 for the intended push: it is the ground that must go incipient."""
+    N = 0.5
+    cap = 0.1 * (0.1 * 9.81 + N)
+    f_push = math.sqrt(1.02) * cap * np.array([math.cos(0.7), math.sin(0.7)])
+    cs, tau = _static_hold(make_coupled, undamped_finger, f_push, N)
+    sol, modes, _ = cs.system.solve(cs.q0, np.zeros(3), cs.qo0, np.zeros(3), tau,
+                                    np.zeros((3, 4)), (True, True))
+    assert modes == (STAT, INC), (modes, sol.B_c, sol.B_g)
+    assert sol.B_g == pytest.approx(1.0, rel=1e-9)
+    assert sol.B_c < 0.5
