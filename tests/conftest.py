@@ -1,7 +1,8 @@
-"""Shared fixtures of the physics suite: the paper's box, the paper's finger, a coupled-system builder.
+"""Shared fixtures of the physics suite: the paper's box and finger, a coupled-system builder.
 
-Everything here is built from the shipped models (models/box.urdf, models/three_link_soft_finger.urdf)
-and Table 2 of the paper; nothing is hard-coded that the library computes (lambda_g, lambda_c, d(N)).
+Everything here is built from the shipped models (models/box.urdf,
+models/three_link_soft_finger.urdf) and Table 2 of the paper; nothing is hard-coded that the
+library computes (lambda_g, lambda_c, d(N)).
 """
 
 from __future__ import annotations
@@ -86,7 +87,9 @@ def undamped_finger():
 
 @pytest.fixture(scope="session")
 def make_coupled(box, paper_finger):
-    """Builder: ``make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.1, regions=(), xy=None, finger=None)``.
+    """Builder: ``make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.1, regions=(), xy=None, ...)``.
+
+    Further keywords: ``slip_kinematics``, ``finger`` (default: the paper's), ``incipient_rule``.
 
     The object starts at the start of the paper's path (Eq. 27 at t = 0) unless ``xy`` is given;
     the tip centre is over the object's centre pressing with ``N_ini`` (d0 = d(N_ini)).
@@ -100,12 +103,14 @@ def make_coupled(box, paper_finger):
         xy=None,
         slip_kinematics: str = "consistent",
         finger=None,
+        incipient_rule: str = "max-dissipation",
     ) -> Coupled:
         finger = finger if finger is not None else paper_finger
         tip = finger.tip
         ground = Contact("ground", mu=mu_g, lam=box.lambda_g, regions=regions)
         tip_contact = Contact("tip", mu=mu_c, lam_of=tip.lambda_c)
-        system = System(box, ground, finger, tip_contact, slip_kinematics=slip_kinematics)
+        system = System(box, ground, finger, tip_contact, slip_kinematics=slip_kinematics,
+                        incipient_rule=incipient_rule)
         if xy is None:
             xy = EllipsePath().evaluate(0.0)[0]
         q0 = start_pose(finger, box, xy, N_ini)
@@ -130,12 +135,30 @@ def sliding_push():
     from softslip.control import Gains, LinePath, SlipController
     from softslip.simulator import InitialState, Simulator
 
-    def run(cs: Coupled, v_tip=(0.03, 0.0, 0.0), K_s=0.0, dt=1e-3, t_end=1.0):
+    def setup(cs: Coupled, v_tip, K_s):
         xy = (float(cs.qo0[0]), float(cs.qo0[1]))
         ctrl = SlipController(path=LinePath(xy, xy, 1.0), N_ini=cs.N_ini, gains=Gains(K_s=K_s))
         terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
         v_r = np.linalg.solve(terms.J_t, np.asarray(v_tip, dtype=float))
-        x0 = InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(False, True))
+        return ctrl, InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(False, True))
+
+    def run(cs: Coupled, v_tip=(0.03, 0.0, 0.0), K_s=0.0, dt=1e-3, t_end=1.0):
+        ctrl, x0 = setup(cs, v_tip, K_s)
         return Simulator(cs.system, ctrl).run(x0, dt, t_end)
 
+    def first_solve(cs: Coupled, v_tip=(0.03, 0.0, 0.0), K_s=0.0, frozen=None):
+        """System.solve at the start state (Table 1 unless ``frozen`` hypotheses are given)."""
+        ctrl, x0 = setup(cs, v_tip, K_s)
+        ctrl.reset()
+        ctrl.bind(cs.finger)
+        system = cs.system
+        terms = system.finger_terms(x0.q_r, x0.v_r)[0]
+        s_c = system.tip_slip(terms, x0.v_r, x0.q_o, x0.v_o)
+        out = ctrl.output(0.0, x0.q_r, x0.v_r, x0.q_o, x0.v_o, terms, system.plane_z,
+                          (s_c, cs.tip.lambda_c(terms.d)))
+        if frozen is not None:
+            frozen = (frozen, (s_c.copy(), None))
+        return system.solve(x0.q_r, x0.v_r, x0.q_o, x0.v_o, out.tau0, out.K, x0.stuck, frozen)
+
+    run.first_solve = first_solve
     return run

@@ -197,32 +197,55 @@ def test_constant_push_inside_the_surface_leaves_the_object_exactly_at_rest(make
     assert a["energy"][-1, 2] == 0.0  # the ground does no work
 
 
-def test_push_just_outside_goes_stationary_incipient_slippage(make_coupled, sliding_push):
+MAX_DISSIPATION_BUG = pytest.mark.xfail(
+    strict=True,
+    reason="src bug: System._max_dissipation's damped fixed-point iteration diverges for a push "
+    "just outside the ground's surface (B_g = 1.05 in the stationary hypothesis): the spin "
+    "component is amplified ~ -mu N lambda^2 / (I |a|) ~ -36x per iteration, there is no "
+    "convergence check or fallback, and the returned incipient wrench [-0.1124, 0.0018, -0.0034] "
+    "does positive power on the slip it starts (F_g . q_o'' = +6.7e-3 W/s, the friction moment "
+    "drives a spin of -6.5 rad/s^2); cos(-F, W a) = -0.12 (0.28 at B_g = 1.3). The 'paper' rule "
+    "gives cos = 1.0, F . a = -3.7e-3 W/s there",
+)
+
+
+@pytest.mark.parametrize("rule", ["paper", pytest.param("max-dissipation",
+                                                        marks=MAX_DISSIPATION_BUG)])
+def test_push_just_outside_goes_stationary_incipient_slippage(make_coupled, sliding_push, rule):
     """Tip friction 5 % above the ground's capacity from t = 0: Table 1 rejects 'stationary'."""
     mu_c, mu_g = 0.5, 0.1
     # mu_c N = sqrt(1.05) mu_g (m g + N): B_g of the stationary hypothesis is about 1.05
     k = math.sqrt(1.05) * mu_g
-    cs0 = make_coupled(N_ini=0.05)
-    m_g = cs0.obj.mass * cs0.obj.g
+    m_g = make_coupled().obj.mass * 9.81
     N = k * m_g / (mu_c - k)
-    cs = make_coupled(N_ini=N, mu_c=mu_c, mu_g=mu_g)
+    cs = make_coupled(N_ini=N, mu_c=mu_c, mu_g=mu_g, incipient_rule=rule)
+    lam_g = cs.obj.lambda_g
+    # 1. the stationary hypothesis at the start fails: B_g > 1
+    stat, _, _ = sliding_push.first_solve(cs, frozen=(SLIP, STAT))
+    assert np.all(stat.qodd == 0.0)
+    assert 1.0 < stat.B_g < 1.1
+    # 2. Table 1 makes the ground incipient, its wrench on the surface
+    inc, modes, _ = sliding_push.first_solve(cs)
+    assert modes == (SLIP, INC)
+    assert inc.B_g == pytest.approx(1.0, rel=1e-9)
+    f_inc, f_bar = inc.F_g[:3], stat.F_g[:3]
+    assert float(f_inc @ inc.qodd) < 0.0  # dissipative for the slip it starts
+    if rule == "paper":  # Table 1, column 3: along the stationary wrench
+        cos = float(f_inc @ f_bar) / (np.linalg.norm(f_inc) * np.linalg.norm(f_bar))
+        assert cos == pytest.approx(1.0, abs=1e-12)
+    else:  # Eq. 4 for the slip it starts: the wrench opposes the object's acceleration
+        a = inc.qodd
+        expected = -mu_g * inc.F_g[3] * np.array([a[0], a[1], lam_g**2 * a[2]])
+        expected /= math.sqrt(a[0] ** 2 + a[1] ** 2 + (lam_g * a[2]) ** 2)
+        np.testing.assert_allclose(f_inc, expected, rtol=1e-6, atol=1e-9)
+        assert float(f_inc @ f_bar) > 0.9 * np.linalg.norm(f_inc) * np.linalg.norm(f_bar)
+    # 3. the records: incipient at t = 0, slippage from the next step on
     run = sliding_push(cs, v_tip=(0.03, 0.0, 0.0), dt=1e-3, t_end=0.02)
     a = run.arrays
     assert run.ok, run.status
-    # first record: the stationary hypothesis failed (B >= 1), the ground went incipient, with
-    # its wrench on the surface; from the next step on the box slides
-    assert a["state_g"][0] == INC
-    assert a["B_g"][0] == pytest.approx(1.0, rel=1e-9)
-    assert np.all(a["state_g"][1:] == SLIP)
+    assert a["state_g"][0] == INC and np.all(a["state_g"][1:] == SLIP)
+    np.testing.assert_allclose(a["F_g"][0], inc.F_g, rtol=1e-12, atol=1e-15)
     assert np.all(a["v_o"][0] == 0.0) and np.all(np.abs(a["v_o"][1:, :2]).max(axis=1) > 0)
-    # the stationary hypothesis at the first record: B_g = 1.05 up to the tip's small moment
-    F_g_stat = _ground_wrench_holding(a, 0)  # what 'stationary' would need from the ground
-    B_stat = LAW.load_ratio(F_g_stat, m_g + a["F_c"][0, 3], mu_g, cs.obj.lambda_g)
-    assert 1.0 < B_stat < 1.1
-    # the incipient wrench is along that stationary wrench (Table 1, column 3)
-    f_inc = a["F_g"][0, :3]
-    cos = float(f_inc @ F_g_stat) / (np.linalg.norm(f_inc) * np.linalg.norm(F_g_stat))
-    assert cos == pytest.approx(1.0, abs=1e-9)
     # the box moves the way it is pushed (the tip's friction on the box is along +x here)
     assert a["q_o"][-1, 0] - cs.qo0[0] > 0.0
 

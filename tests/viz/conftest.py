@@ -43,21 +43,20 @@ BROWSER_TIMEOUT_MS = 30_000
 
 @pytest.fixture(scope="session")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The run folder replayed by the browser tests (read-only: copy it before changing it).
-
-    To replay a real run instead, replace the body with::
-
-        out = tmp_path_factory.mktemp("run") / "paper-s1"
-        subprocess.run([sys.executable, "-m", "softslip", "run", "paper-s1", "--t-end", "0.3",
-                        "--out", str(out), "--quiet"], check=True, timeout=300)
-        return out
+    """The run folder replayed by the browser tests (read-only: copy it before changing it):
+    a real 0.3 s run of paper-s1 through the ``softslip run`` command.
 
     ``SOFTSLIP_VIZ_RUN_DIR=/path/to/run`` replays that folder instead, without editing anything.
     """
     given = os.environ.get("SOFTSLIP_VIZ_RUN_DIR")
     if given:
         return Path(given)
-    return write_synthetic_run(tmp_path_factory.mktemp("run") / "synthetic", t_end=0.5)
+    from softslip.cli import main as softslip_main
+
+    out = tmp_path_factory.mktemp("run") / "paper-s1"
+    code = softslip_main(["run", "paper-s1", "--t-end", "0.3", "--out", str(out), "--quiet"])
+    assert code == 0, "softslip run paper-s1 failed"
+    return out
 
 
 @pytest.fixture(scope="session")

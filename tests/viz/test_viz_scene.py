@@ -157,7 +157,9 @@ def test_force_arrows_encode_the_force(run, sent):
     idx = np.rint(times / 0.001).astype(int)
     n_c = np.abs(run.F_c[idx, 3])
     length = shaft[:, 2] + HEAD_LENGTH  # every normal force here is long enough for a full head
-    np.testing.assert_allclose(length, FORCE_ARROW_MAX * n_c / np.abs(run.F_c[:, 3]).max())
+    typical = np.percentile(np.abs(run.F_c[:, 3]), 99)
+    expected = np.minimum(FORCE_ARROW_MAX * n_c / typical, 1.5 * FORCE_ARROW_MAX)
+    np.testing.assert_allclose(length, expected)
     _, head = _track(clips[_path("force_normal/head")], "position")
     np.testing.assert_allclose(head[:, 2], shaft[:, 2])
     # the tangential arrow points along -F_c (the force of the finger on the box)
@@ -301,3 +303,17 @@ def test_fps_accepts_numpy_numbers_but_not_bools(run):
     assert frame_times(run, np.float32(10.0)).size == 6
     with pytest.raises(ParameterError):
         frame_times(run, True)
+
+
+def test_a_force_spike_does_not_shrink_the_arrows(scratch_run):
+    with np.load(scratch_run / "result.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    arrays["F_c"][100, :2] *= 1000.0  # one step of a huge tangential force
+    np.savez(scratch_run / "result.npz", **arrays)
+    run = load_run(scratch_run)
+    vis, _ = _recording_visualizer()
+    anim = animate(vis, run)
+    _, shaft = _track(_clips(anim)[_path("force_tangential/shaft")], "scale")
+    lengths = shaft[:, 2] + HEAD_LENGTH
+    assert lengths.max() <= 1.5 * FORCE_ARROW_MAX + 1e-12
+    assert np.median(lengths) > 0.5 * FORCE_ARROW_MAX  # typical arrows keep their size

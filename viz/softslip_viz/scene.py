@@ -67,9 +67,12 @@ COLORS: dict[str, tuple[float, float, float]] = {
 #: Contact-state value -> node name (and colour key).
 STATE_NODES: tuple[str, str, str] = ("stationary", "incipient_slip", "slippage")
 
-#: Length (m) of the longest arrow of each kind over the run: the normal and the tangential arrow
-#: have their own scale (m/N), since N_c is often many times |f_t|.
+#: Length (m) of an arrow at the 99th percentile of its force magnitude over the run: the normal
+#: and the tangential arrow have their own scale (m/N), since N_c is often many times |f_t|.
+#: Longer arrows (spikes) are clipped at :data:`ARROW_CLIP` times this length.
 FORCE_ARROW_MAX = 0.10
+ARROW_PERCENTILE = 99.0
+ARROW_CLIP = 1.5
 SHAFT_RADIUS = 0.003
 HEAD_RADIUS = 0.007
 HEAD_LENGTH = 0.018
@@ -250,7 +253,7 @@ class _Layout:
             fx, fy, _, n_c = run.F_c[i]
             # Force on the box: -F_c. Normal: -N_c e_z, drawn above the tip, pointing down at the
             # top of the tip sphere (at the contact it would hide inside the tip).
-            length_n = self.scale_normal * abs(n_c)
+            length_n = min(self.scale_normal * abs(n_c), ARROW_CLIP * FORCE_ARROW_MAX)
             down = np.array([0.0, 0.0, -1.0 if n_c >= 0 else 1.0])
             top = tip[:3, 3] + np.array([0.0, 0.0, run.scene.R])
             self._arrow(put, "force_normal", top - down * length_n, down, length_n)
@@ -265,6 +268,7 @@ class _Layout:
 
     @staticmethod
     def _arrow(put, name: str, start: np.ndarray, direction: np.ndarray, length: float) -> None:
+        length = min(length, ARROW_CLIP * FORCE_ARROW_MAX)
         shaft = max(length - HEAD_LENGTH, 0.0)
         head = min(1.0, length / HEAD_LENGTH)
         put(name, _NodeState(transform=_translation(*start) @ _z_to(direction)))
@@ -279,8 +283,12 @@ class _Layout:
 
 
 def _arrow_scale(magnitudes: np.ndarray) -> float:
-    peak = float(magnitudes.max(initial=0.0))
-    return FORCE_ARROW_MAX / peak if peak > 0 else 0.0
+    """Metres per newton: the run's 99th-percentile magnitude gets :data:`FORCE_ARROW_MAX`, so
+    that a single-step spike (slip onset, stick) does not shrink every other arrow."""
+    typical = float(np.percentile(magnitudes, ARROW_PERCENTILE)) if magnitudes.size else 0.0
+    if typical <= 0:
+        typical = float(magnitudes.max(initial=0.0))
+    return FORCE_ARROW_MAX / typical if typical > 0 else 0.0
 
 
 @functools.cache

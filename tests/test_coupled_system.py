@@ -1,0 +1,242 @@
+"""The coupled finger-object-ground system (Eq. 26) under the hybrid integrator.
+
+* Invariants at every recorded step of randomised closed-loop runs: both friction wrenches inside
+  their limit surfaces, friction power never positive, and in slippage the wrench on the surface
+  and anti-parallel to the sliding twist in the lambda metric (Eq. 4-5).
+* Energy balance under constant joint torques (no controller): the change of finger kinetic +
+  gravity + tip elastic energy + object kinetic energy equals the work of the torques plus the
+  friction and damper work minus the kinetic energy removed by the stick projections, with an
+  error that shrinks with dt.
+* The rank-deficient case: with both contacts stationary Eq. 26 is singular for this finger
+  (joints 2 and 3 move the contact point only radially and do not spin it, so J[:3, :3] has rank
+  2 and the split of the tip's azimuthal force and spin moment is statically indeterminate);
+  with the same-step controller F_c leaves the finger rows altogether. System.solve must
+  regularise, stay finite and end with one contact incipient.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from softslip.contact import ContactState, EllipsoidLaw, FrictionRegion
+from softslip.control import ConstantTorque, EllipsePath, SlipController
+from softslip.errors import ParameterError
+from softslip.simulator import InitialState, Simulator
+from softslip.system import System
+
+STAT, INC, SLIP = ContactState.STATIONARY, ContactState.INCIPIENT, ContactState.SLIPPAGE
+LAW = EllipsoidLaw()
+
+
+def _closed_loop(cs, t_end, dt, reading="same-step"):
+    ctrl = SlipController(path=EllipsePath(), N_ini=cs.N_ini, reading=reading)
+    x0 = InitialState(cs.q0, np.zeros(3), cs.qo0, np.zeros(3))
+    return Simulator(cs.system, ctrl).run(x0, dt, t_end)
+
+
+def _check_contact(F, s, N, mu, lam, state, where):
+    """Eq. 1, 4, 5 for one contact at every record. F (n, 3) wrench, s (n, 3) sliding twist."""
+    size2 = F[:, 0] ** 2 + F[:, 1] ** 2 + (F[:, 2] / lam) ** 2
+    cap2 = (mu * N) ** 2
+    assert np.all(size2 <= cap2 * (1 + 1e-9)), f"{where}: wrench outside the limit surface"
+    power = np.einsum("ij,ij->i", F, s)
+    assert np.all(power <= 1e-12), f"{where}: friction power {power.max():.3g} W > 0"
+    sl = state == SLIP
+    if np.any(sl):
+        assert np.allclose(size2[sl], cap2[sl], rtol=1e-9, atol=0), f"{where}: slip off surface"
+        speed = np.sqrt(s[sl, 0] ** 2 + s[sl, 1] ** 2 + (lam[sl] * s[sl, 2]) ** 2)
+        expected = -(mu * N)[sl, None] * np.column_stack(
+            [s[sl, 0], s[sl, 1], lam[sl] ** 2 * s[sl, 2]]) / speed[:, None]
+        err = np.abs(F[sl] - expected).max(axis=1) / (mu * N)[sl]
+        assert err.max() < 1e-9, f"{where}: slip wrench not along -W s/|s| ({err.max():.2e})"
+    inc = state == INC
+    if np.any(inc):
+        assert np.allclose(size2[inc], cap2[inc], rtol=1e-9, atol=0), f"{where}: incipient off"
+    st = state == STAT
+    if np.any(st):
+        assert np.all(size2[st] < cap2[st]), f"{where}: stationary with B >= 1"
+    return int(sl.sum()), int(inc.sum()), int(st.sum())
+
+
+def test_friction_invariants_on_randomised_closed_loop_runs(make_coupled):
+    rng = np.random.default_rng(20190715)
+    counts = np.zeros((2, 3), dtype=int)
+    n_ok = 0
+    for trial in range(5):
+        N_ini = float(rng.uniform(0.05, 1.0))
+        mu_c = float(rng.uniform(0.3, 1.0))
+        mu_g = float(rng.uniform(0.05, 0.3))
+        band = FrictionRegion(-0.075, -0.06, float(rng.uniform(0.05, 0.4)))  # Eq. 28 style
+        cs = make_coupled(N_ini=N_ini, mu_c=mu_c, mu_g=mu_g, regions=(band,))
+        run = _closed_loop(cs, t_end=0.3, dt=1e-3)
+        n_ok += run.ok
+        a = run.arrays
+        assert len(a["t"]) > 10, run.status
+        where = f"trial {trial} (N_ini={N_ini:.3f}, mu_c={mu_c:.3f}, mu_g={mu_g:.3f})"
+        # tip: wrench on the finger against the tip's sliding twist over the object
+        n = len(a["t"])
+        counts[0] += _check_contact(a["F_c"][:, :3], a["s_c"], a["F_c"][:, 3],
+                                    np.full(n, mu_c), a["lam_c"], a["state_c"], where + " tip")
+        # ground: wrench on the object against its twist; mu from the band at the object's y
+        mu_at = np.array([cs.ground.mu_at(y) for y in a["q_o"][:, 1]])
+        counts[1] += _check_contact(a["F_g"][:, :3], a["v_o"], a["F_g"][:, 3], mu_at,
+                                    np.full(n, cs.obj.lambda_g), a["state_g"], where + " ground")
+        # normal forces: N_c > 0, N_g = m g + N_c
+        assert np.all(a["F_c"][:, 3] > 0)
+        np.testing.assert_allclose(a["F_g"][:, 3], cs.obj.mass * cs.obj.g + a["F_c"][:, 3],
+                                   rtol=1e-12)
+        # cumulative friction work never increases (columns 1, 2 of the energy record)
+        assert np.all(np.diff(a["energy"][:, 1]) <= 1e-12)
+        assert np.all(np.diff(a["energy"][:, 2]) <= 1e-12)
+    assert n_ok >= 4, "most randomised runs should finish"
+    assert counts[0, 0] > 0 and counts[1, 0] > 0, "slippage must be exercised at both contacts"
+    print(f"\ninvariants: records (slip, incipient, stationary) tip {counts[0].tolist()}, "
+          f"ground {counts[1].tolist()}; {n_ok}/5 runs ok")
+
+
+# ---------------------------------------------------------------- energy balance
+def _mechanical_energy(finger, obj, a, k):
+    q4, v4 = a["q"][k], a["v"][k]
+    v_o = a["v_o"][k]
+    return (finger.kinetic_energy(q4, v4) + finger.potential_energy(q4[:3])
+            + finger.tip.elastic_energy(q4[3])
+            + 0.5 * (obj.mass * (v_o[:2] @ v_o[:2]) + obj.I_o * v_o[2] ** 2))
+
+
+def _balance_error(finger, obj, a, n_samples=40):
+    e = a["energy"]
+    E0 = _mechanical_energy(finger, obj, a, 0)
+    worst = 0.0
+    ks = np.unique(np.linspace(0, len(a["t"]) - 1, n_samples).astype(int))
+    for k in ks:
+        work = float((e[k, :4] - e[0, :4]).sum() - (e[k, 4] - e[0, 4]))
+        worst = max(worst, abs(_mechanical_energy(finger, obj, a, k) - E0 - work))
+    return worst, float(np.abs(e[-1, :4]).sum())
+
+
+def test_energy_balance_under_constant_torques(make_coupled, paper_finger):
+    """Open loop (C_eq = 300 N s/m is stiff): tau = g(q) - J_c^T [0, 0, 0, N] + J_t^T f_push.
+
+    The tip starts sliding over the box and the box sliding on the ground, so that tip friction,
+    ground friction (until the box sticks, a located event with its projection), the damper and
+    the torques all do work.
+    """
+    N = 0.3
+    cs = make_coupled(N_ini=N, mu_c=0.3, mu_g=0.1)
+    terms = cs.system.finger_terms(cs.q0, np.zeros(3))[0]
+    tau = (terms.h[:3] - terms.J[:, :3].T @ np.array([0.0, 0.0, 0.0, N])
+           + terms.J_t.T @ np.array([0.05, 0.02, 0.0]))
+    v_r = np.linalg.solve(terms.J_t, np.array([0.02, 0.01, 0.0]))
+    x0 = InitialState(cs.q0, v_r, cs.qo0, np.array([0.01, 0.0, 0.2]), stuck=(False, False))
+    errors = {}
+    for dt in (1e-4, 5e-5):
+        run = Simulator(cs.system, ConstantTorque(tau)).run(x0, dt, 0.05)
+        assert run.ok, run.status
+        a = run.arrays
+        assert np.any(a["state_g"] == STAT) and np.any(a["state_g"] == SLIP)
+        assert np.all(a["state_c"] == SLIP)
+        errors[dt], scale = _balance_error(paper_finger, cs.obj, a)
+        # every dissipative channel is non-positive
+        assert a["energy"][-1, 1] < 0 and a["energy"][-1, 2] < 0 and a["energy"][-1, 3] < 0
+        assert a["energy"][-1, 4] >= 0
+    ratio = errors[1e-4] / errors[5e-5]
+    print(f"\nenergy balance: |error| {errors[1e-4]:.3e} J at dt = 1e-4, {errors[5e-5]:.3e} J at "
+          f"5e-5 (ratio {ratio:.2f}, order {math.log2(ratio):.2f}); work scale {scale:.3e} J")
+    assert errors[5e-5] < 1e-6 * scale
+    assert ratio > 2.0  # at least first order; measured ~2.8 (the stick is a sub-step event)
+
+
+# ---------------------------------------------------------------- rank-deficient case
+def _start_solve(cs, reading, frozen=None):
+    ctrl = SlipController(path=EllipsePath(), N_ini=cs.N_ini, reading=reading)
+    ctrl.bind(cs.finger)
+    system = cs.system
+    v0 = np.zeros(3)
+    terms = system.finger_terms(cs.q0, v0)[0]
+    out = ctrl.output(0.0, cs.q0, v0, cs.qo0, v0, terms, system.plane_z,
+                      (np.zeros(3), cs.tip.lambda_c(terms.d)))
+    return system.solve(cs.q0, v0, cs.qo0, v0, out.tau0, out.K, (True, True), frozen), out, terms
+
+
+def test_finger_cannot_separate_azimuthal_force_from_spin_moment(make_coupled):
+    """The structural reason for the rank deficiency: rank J[:3, :3] = 2 at the paper's start."""
+    cs = make_coupled(N_ini=0.05)
+    terms = cs.system.finger_terms(cs.q0, np.zeros(3))[0]
+    sv = np.linalg.svd(terms.J[:3, :3], compute_uv=False)
+    assert sv[-1] < 1e-12 * sv[0]
+    assert np.all(terms.J[2, 1:3] == 0.0)  # pitch joints do not spin the tip
+
+
+@pytest.mark.parametrize("rule", ["paper", "max-dissipation"])
+def test_both_stationary_same_step_is_regularised_and_resolved(make_coupled, rule):
+    cs = make_coupled(N_ini=0.05, incipient_rule=rule)
+    # the exact-model same-step controller removes F_c from the finger rows: tau = tau0 - J_c^T F
+    (sol_ss, _, _), out, terms = _start_solve(cs, "same-step", frozen=((STAT, STAT), (None, None)))
+    np.testing.assert_array_equal(out.K, -terms.J[:, :3].T)
+    assert sol_ss.regularised
+    assert np.all(np.isfinite(sol_ss.qdd)) and np.all(np.isfinite(sol_ss.F_c))
+    assert max(sol_ss.B_c, sol_ss.B_g) > 1.0  # a position source cannot be held by friction
+    # Table 1 then makes exactly one contact incipient, finite and on its surface
+    (sol, modes, _), _, _ = _start_solve(cs, "same-step")
+    assert sorted(modes) == [STAT, INC], modes
+    for arr in (sol.qdd, sol.qodd, sol.F_c, sol.F_g, sol.tau):
+        assert np.all(np.isfinite(arr))
+    B_inc = sol.B_c if modes[0] == INC else sol.B_g
+    B_st = sol.B_g if modes[0] == INC else sol.B_c
+    assert B_inc == pytest.approx(1.0, rel=1e-9) and B_st < 1.0
+    # Eq. 19 holds in the same-step solve: the tip-centre acceleration is the command
+    tip_acc = terms.J_t @ sol.qdd[:3] + terms.Jt_dot_v
+    np.testing.assert_allclose(tip_acc, out.a, rtol=1e-8, atol=1e-10)
+
+
+def test_both_stationary_delayed_reading_is_also_rank_deficient(make_coupled):
+    """The delayed sensor makes the finger a torque source (K = 0), but the indeterminacy is
+    geometric (rank J[:3, :3] = 2): the system must still be detected singular and regularised
+    (the brief expected 'not singular' here; it is not), and stay finite."""
+    cs = make_coupled(N_ini=0.05)
+    (sol_ss, _, _), out, _ = _start_solve(cs, "delayed", frozen=((STAT, STAT), (None, None)))
+    assert np.all(out.K == 0.0)
+    assert sol_ss.regularised
+    assert np.all(np.isfinite(sol_ss.F_c)) and np.all(np.isfinite(sol_ss.qdd))
+    (sol, modes, _), _, _ = _start_solve(cs, "delayed")
+    assert sorted(modes) == [STAT, INC], modes
+    assert np.all(np.isfinite(sol.F_c)) and np.all(np.isfinite(sol.qdd))
+
+
+REG_METRIC_BUG = (
+    "src bug: the stationary-row regularisation q_s'' + eps diag(1, 1, lambda^2) F = 0 uses the "
+    "wrong spin metric (should be 1/lambda^2, Eq. 4's normality; eps lambda^2 m_z is not an "
+    "angular acceleration). At the paper's start the regularised wrench is a spin moment "
+    "(-1.47e12 N m against -9e8 N), so under the paper's rule the tip goes incipient along "
+    "F_c = [-1.1e-7, -1.3e-8, -1.75e-4] (a pure spin, m/lambda_c = 0.024 N) and then slides in "
+    "translation, F_c = [-0.0248, -0.0030, -4.5e-6] at the next step: cos = 0.01"
+)
+
+
+@pytest.mark.xfail(strict=True, reason=REG_METRIC_BUG)
+def test_paper_rule_incipient_direction_agrees_with_the_slip_that_follows(make_coupled):
+    cs = make_coupled(N_ini=0.05, incipient_rule="paper")
+    run = _closed_loop(cs, t_end=0.003, dt=1e-3)
+    a = run.arrays
+    assert a["state_c"][0] == INC and a["state_c"][1] == SLIP
+    lam = a["lam_c"][0]
+    w = np.array([1.0, 1.0, 1.0 / lam**2])  # the wrench metric of Eq. 1
+    f0, f1 = a["F_c"][0, :3], a["F_c"][1, :3]
+    cos = float(f0 @ (w * f1)) / math.sqrt(float(f0 @ (w * f0)) * float(f1 @ (w * f1)))
+    assert cos > 0.9, cos
+
+
+def test_system_rejects_bad_options(box, paper_finger):
+    from softslip.contact import Contact
+
+    ground = Contact("ground", mu=0.1, lam=box.lambda_g)
+    tip = Contact("tip", mu=0.5, lam_of=paper_finger.tip.lambda_c)
+    with pytest.raises(ParameterError, match="slip_kinematics"):
+        System(box, ground, paper_finger, tip, slip_kinematics="sideways")
+    with pytest.raises(ParameterError, match="finger"):
+        System(box, ground, paper_finger, None)
+    with pytest.raises(ParameterError, match="drive"):
+        Simulator(System(box, ground, paper_finger, tip))
