@@ -90,7 +90,13 @@ def build(scenario: Scenario) -> Setup:
         base_rpy=f["base_rpy"],
         locked_joints=f["locked_joints"],
         n_actuated=f["n_actuated"],
+        inertia=f["inertia"],
     )
+    if f["actuated"] is not None and sorted(f["actuated"]) != sorted(nominal.joint_names):
+        raise ScenarioError(
+            f"{src}: [finger] actuated = {f['actuated']} does not match the joints left after "
+            f"locking: {nominal.joint_names} (lock the others with locked_joints)"
+        )
     _set_gravity(nominal.model, sim["g"])
     plant = nominal
     pl = P.get("plant")
@@ -139,6 +145,7 @@ def build(scenario: Scenario) -> Setup:
     except ParameterError as exc:
         raise ScenarioError(f"{src}: [controller] N_ini: {exc}") from exc
     target = np.array([p0[0], p0[1], obj.W + d0])
+    check_reaches_plane(plant, obj.W + d0)
     q0 = solve_tip_position(plant, target, np.asarray(f["ik_seed"], float))
     check_path_reachable(plant, path, sim["t_end"], obj.W + d0, q0)
     controller = SlipController(
@@ -152,6 +159,34 @@ def build(scenario: Scenario) -> Setup:
     )
     x0 = InitialState(q0, np.zeros(plant.n), np.array([p0[0], p0[1], 0.0]), np.zeros(3))
     return Setup(scenario, system, controller, x0, path, plant, nominal, sim["dt"], sim["t_end"])
+
+
+def check_reaches_plane(finger: Finger, z: float, samples: int = 4000) -> None:
+    """Raise KinematicsError if the tip centre can never get down to height z [m].
+
+    Samples the joint space within the URDF limits (clipped to +-pi) and descends from the lowest
+    sample; a finger mounted too high, or pointing away from the object, fails here with the
+    lowest tip height it can reach.
+    """
+    rng = np.random.default_rng(0)
+    lo = np.maximum(finger.model.lowerPositionLimit, -np.pi)
+    hi = np.minimum(finger.model.upperPositionLimit, np.pi)
+    qs = rng.uniform(lo, hi, size=(samples, finger.n))
+    heights = np.array([finger.tip_position(q)[2] for q in qs])
+    k = int(np.argmin(heights))
+    if heights[k] <= z:
+        return
+    q = qs[k]
+    for _ in range(200):  # gradient descent on the tip height within the limits
+        J = finger.tip_jacobian(q)
+        q = np.clip(q - 0.05 * J[2], lo, hi)
+    low = min(float(heights[k]), float(finger.tip_position(q)[2]))
+    if low > z:
+        raise KinematicsError(
+            f"the tip of {finger.source} never reaches the object's top plane: the contact needs "
+            f"the tip centre at z = {z:.4g} m, but the lowest it reaches is z = {low:.4g} m "
+            f"({low - z:.4g} m too high); lower the finger's base_xyz or raise the object"
+        )
 
 
 def check_path_reachable(

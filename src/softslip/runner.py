@@ -54,9 +54,43 @@ def scene_block(setup: Setup) -> dict[str, Any]:
     }
 
 
+def limit_report(setup: Setup, arrays: dict) -> dict[str, Any]:
+    """Joint-position and torque limit violations of a run (URDF <limit>), per joint.
+
+    Decision: limits are recorded, not enforced. A joint past its position limit is reported
+    with the largest excursion [rad or m] and the first time; a torque beyond the URDF effort is
+    reported the same way (the scenario's controller.torque_limits = "stop" stops the run instead).
+    Saturating the torque would break the same-step solve of Eq. 18-19.
+    """
+    f = setup.plant
+    model = f.model
+    t = arrays["t"]
+    q = arrays["q"][:, : f.n]
+    tau = arrays["tau"]
+    out: dict[str, Any] = {"joint_limits": {}, "torque_limits": {}}
+    for j, name in enumerate(f.joint_names):
+        lo, hi = float(model.lowerPositionLimit[j]), float(model.upperPositionLimit[j])
+        excess = np.maximum(q[:, j] - hi, lo - q[:, j])
+        bad = np.flatnonzero(excess > 0)
+        out["joint_limits"][name] = {
+            "lower": lo, "upper": hi, "n_samples_outside": int(bad.size),
+            "max_excursion": float(excess.max()) if bad.size else 0.0,
+            "first_time_s": float(t[bad[0]]) if bad.size else None,
+        }
+        effort = float(model.effortLimit[j])
+        over = np.flatnonzero(np.abs(tau[:, j]) > effort) if tau.size else np.array([], int)
+        out["torque_limits"][name] = {
+            "effort": effort, "n_samples_over": int(over.size),
+            "peak_abs_tau": float(np.abs(tau[:, j]).max()) if tau.size else 0.0,
+            "first_time_s": float(t[over[0]]) if over.size else None,
+        }
+    return out
+
+
 def run_setup(setup: Setup, out_dir: Path | None = None, progress: bool = False) -> RunOutput:
     """Simulate a built setup; write result.npz, diagnostics.npz and summary.json to out_dir."""
-    sim = Simulator(setup.system, setup.controller)
+    stop = setup.scenario.params["controller"]["torque_limits"] == "stop"
+    sim = Simulator(setup.system, setup.controller, stop_on_torque_limit=stop)
     start = time.perf_counter()
     result = sim.run(setup.x0, setup.dt, setup.t_end, progress=progress)
     wall = time.perf_counter() - start
@@ -90,6 +124,8 @@ def run_setup(setup: Setup, out_dir: Path | None = None, progress: bool = False)
             **result.extra_counts(),
         },
         "diagnostics": filtered_peaks(arrays) if arrays["t"].size >= 2 else {},
+        "limits": limit_report(setup, arrays),
+        "model_repairs": list(setup.plant.repairs),
         "versions": software_versions(),
         "scene": scene_block(setup),
     }

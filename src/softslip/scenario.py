@@ -90,6 +90,9 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "locked_joints": (_table, "a table joint name = value", {}),
         "ik_seed": (_numlist, "a list of joint angles [rad], one per actuated joint", REQUIRED),
         "n_actuated": (_int_pos, "a whole number > 0", None),
+        "actuated": (lambda v: isinstance(v, list) and v and all(_str(x) for x in v),
+                     "a list of joint names (the joints left after locking, in any order)", None),
+        "inertia": (_one_of("strict", "repair"), "'strict' or 'repair'", "strict"),
     },
     "tip": {
         "R": (_pos, _POS + " [m]", REQUIRED),
@@ -115,6 +118,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "K_s": (_nonneg, _NONNEG + " [N s/m]", 20.0),
         "reading": (_one_of("same-step", "delayed"), "'same-step' or 'delayed'", "same-step"),
         "K_post": (_nonneg, _NONNEG + " [1/s^2]", 10.0),
+        "torque_limits": (_one_of("record", "stop"), "'record' or 'stop'", "record"),
     },
     "path": {
         "kind": (_one_of("ellipse", "line", "circle"), "'ellipse', 'line' or 'circle'", REQUIRED),

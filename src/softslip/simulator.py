@@ -111,9 +111,11 @@ def _check_positive(name: str, value: float) -> float:
 class Simulator:
     """Steps a :class:`System` under a :class:`Drive` (None for the object alone)."""
 
-    def __init__(self, system: System, drive: Drive | None = None):
+    def __init__(self, system: System, drive: Drive | None = None,
+                 stop_on_torque_limit: bool = False):
         self.system = system
         self.drive = drive
+        self.stop_on_torque_limit = stop_on_torque_limit
         if system.finger is not None and drive is None:
             raise ParameterError("a system with a finger needs a drive (controller or torques)")
         self.n = system.finger.n if system.finger is not None else 0
@@ -253,7 +255,9 @@ class Simulator:
         yd[s_qr] = y[s_vr]
         yd[s_vr] = sol.qdd[:n] if n else 0.0
         yd[s_qo] = y[s_vo]
-        yd[s_vo] = sol.qodd
+        # a stationary ground contact has exactly zero object acceleration (a regularised solve,
+        # system.REG_EPS, leaves O(1e-9) residues that would creep)
+        yd[s_vo] = 0.0 if sol.state_g == STATIONARY else sol.qodd
         v_o = y[s_vo]
         p_g = float(sol.F_g[:3] @ v_o)
         if n:
@@ -321,9 +325,13 @@ class Simulator:
         S = np.vstack(rows)
         v = np.concatenate([y[s_vr], y[s_vo]])
         Minv_St = np.linalg.solve(Mbar, S.T)
-        dv = -Minv_St @ np.linalg.solve(S @ Minv_St, S @ v)
+        # S M^-1 S^T is singular when the stuck contacts' constraints are dependent (a finger whose
+        # q1 drives both the azimuthal motion and the spin of the tip): least squares
+        dv = -Minv_St @ np.linalg.lstsq(S @ Minv_St, S @ v, rcond=1e-12)[0]
         ke0 = 0.5 * float(v @ Mbar @ v)
         v = v + dv
+        if stuck[1]:
+            v[n:] = 0.0  # the ground's constraint is v_o = 0 exactly, not to round-off
         y[s_vr] = v[:n]
         y[s_vo] = v[n:]
         return ke0 - 0.5 * float(v @ Mbar @ v)
@@ -347,6 +355,15 @@ class Simulator:
                 f"stopped at t = {t:.6g} s: tip bottomed out: contact radius r = {r_ratio:.4f} R "
                 f"(d = {sol.d:.4g} m), beyond the power law's range (N_c = {sol.F_c[3]:.4g} N)"
             )
+        if self.stop_on_torque_limit:
+            effort = sys.finger.model.effortLimit
+            over = np.flatnonzero(np.abs(sol.tau) > effort)
+            if over.size:
+                j = int(over[0])
+                raise _Stop(
+                    f"stopped at t = {t:.6g} s: joint {sys.finger.joint_names[j]!r} needs torque "
+                    f"{sol.tau[j]:.4g} N m beyond its URDF effort limit {effort[j]:.4g} N m"
+                )
         N_c = sol.F_c[3]
         if not N_c > 0.0:
             raise _Stop(f"tip lift-off at t = {t:.6g} s: normal force N_c = {N_c:.6g} N <= 0")

@@ -26,7 +26,8 @@ With a same-step controller on an exact model both contacts stationary make Eq. 
 a relative 1e-9, when the model errs only in masses or in lengths that J does not see), or
 badly conditioned (condition number above 1e12, when a length error leaves F_c in only some
 finger rows). Then, and only then, the stationary rows are regularised as
-``q_s'' + eps W F = 0`` (eps = 1e-9, W = diag(1, 1, lambda^2)): the limit of a very stiff tangential compliance, whose forces give the
+``q_s'' + eps W^-1 F = 0`` (eps = 1e-9, W^-1 = diag(1, 1, 1/lambda^2), the compliance that is
+isotropic in Eq. 4's scaled coordinates (v, lambda omega) <-> (f, m / lambda)): the limit of a very stiff tangential compliance, whose forces give the
 direction f_bar and a B >> 1 that the procedure above resolves.
 """
 
@@ -173,35 +174,70 @@ class System:
         n = self.n
         return terms.J[:3, :n] @ v_r - self.G(q_o, terms.p_tip) @ v_o
 
-    def _max_dissipation(self, run, split, modes, fbars, k, lam, iters: int = 50):
-        """Incipient-slip wrench that opposes the slip acceleration it produces.
+    def _max_dissipation(self, run, split, modes, fbars, k, lam, mu_N):
+        """Incipient-slip wrench that opposes the slip acceleration it produces (max dissipation).
 
         Table 1 puts an incipient contact's wrench on the limit surface along its stationary
-        wrench f_bar. The maximum-dissipation rule instead looks for the slip direction u whose
-        friction wrench -mu N W u / |u|_W (W = diag(1, 1, lambda^2), Eq. 4) yields a sliding
-        acceleration along u: the direction in which the contact then really slides, so that the
-        state does not chatter between incipient slip and slippage. Damped fixed-point iteration
-        from the Table-1 direction; returns a wrench to use as f_bar.
+        wrench f_bar. The maximum-dissipation rule takes the wrench f on the ellipsoid
+        ``f^T W^-1 f = (mu N)^2`` (W = diag(1, 1, lambda^2)) whose sliding acceleration
+        ``s'' = a0 + G f`` satisfies Eq. 4's normality, ``f = -W s'' / nu`` with nu > 0: the
+        direction in which the contact then really slides, so the state does not chatter between
+        incipient slip and slippage. a0 and G (the contact's mobility, the other contact held
+        in its hypothesis) are measured from four solves of Eq. 26 with prescribed wrenches; then
+        ``f(nu) = -(G + nu W^-1)^-1 a0`` and nu solves ``f^T W^-1 f = (mu N)^2`` by bisection in
+        log nu. (For a symmetric positive semi-definite G this is the projection of the stationary
+        wrench onto the ellipsoid in the metric of G.) Falls back to f_bar if no root is found.
         """
-        f = np.asarray(fbars[k], dtype=float)
-        u = -np.array([f[0], f[1], f[2] / (lam * lam)])
+        f_bar = np.asarray(fbars[k], dtype=float)
+        if not mu_N > 0.0:
+            return f_bar
+        Winv = np.diag([1.0, 1.0, 1.0 / (lam * lam)])
+        scale = np.array([mu_N, mu_N, mu_N * lam])
         trial = list(fbars)
-        for _ in range(iters):
-            trial[k] = -np.array([u[0], u[1], lam * lam * u[2]])
-            x = run(tuple(modes), tuple(trial))[0]
-            parts = split(x)
-            acc = parts[1] if k == 0 else parts[2]
-            size = math.sqrt(acc[0] ** 2 + acc[1] ** 2 + (lam * acc[2]) ** 2)
-            if size == 0.0:
+
+        def acc(f):
+            trial[k] = f
+            parts = split(run(tuple(modes), tuple(trial))[0])
+            return np.array(parts[1] if k == 0 else parts[2], dtype=float)
+
+        # incipient rows prescribe mu N f_bar / |f_bar|_lambda: probe along +-e1, e2, e3
+        E = np.eye(3)
+        probes = [acc(scale[i] * E[i]) for i in range(3)]
+        a_minus = acc(-scale[0] * E[0])
+        a0 = 0.5 * (probes[0] + a_minus)
+        G = np.empty((3, 3))
+        G[:, 0] = (probes[0] - a_minus) / (2.0 * scale[0])
+        G[:, 1] = (probes[1] - a0) / scale[1]
+        G[:, 2] = (probes[2] - a0) / scale[2]
+
+        def f_of(nu):
+            try:
+                return -np.linalg.solve(G + nu * Winv, a0)
+            except np.linalg.LinAlgError:
+                return None
+
+        def phi(nu):
+            f = f_of(nu)
+            return None if f is None else float(f @ Winv @ f) - mu_N * mu_N
+
+        g_scale = max(float(np.abs(G).max()), float(np.abs(a0).max()) / mu_N, 1e-300)
+        lo, hi = math.log(1e-12 * g_scale), math.log(1e12 * g_scale)
+        p_hi = phi(math.exp(hi))
+        if p_hi is None or p_hi > 0.0:
+            return f_bar
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            p = phi(math.exp(mid))
+            if p is None:
+                return f_bar
+            if p > 0.0:
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo < 1e-12:
                 break
-            u_new = acc / size
-            un = u / math.sqrt(u[0] ** 2 + u[1] ** 2 + (lam * u[2]) ** 2)
-            diff = u_new - un
-            if math.sqrt(diff[0] ** 2 + diff[1] ** 2 + (lam * diff[2]) ** 2) < 1e-10:
-                u = u_new
-                break
-            u = 0.5 * (un + u_new)
-        return -np.array([u[0], u[1], lam * lam * u[2]])
+        f = f_of(math.exp(hi))
+        return f_bar if f is None or not np.all(np.isfinite(f)) else f
 
     # ------------------------------------------------------------------ one solve
     def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack):
@@ -308,7 +344,7 @@ class System:
                 regularised = True
                 for r0, f0, lam in ((n + 9, n + 7, lam_c), (n + 12, n + 11, lam_g)):
                     A[r0, f0] = A[r0 + 1, f0 + 1] = REG_EPS
-                    A[r0 + 2, f0 + 2] = REG_EPS * lam * lam
+                    A[r0 + 2, f0 + 2] = REG_EPS / (lam * lam)
         x = np.linalg.solve(A, b)
         return x, terms, lam_g, mu_g, regularised
 
@@ -377,8 +413,10 @@ class System:
             if not has_tip:
                 modes[0] = SLIPPAGE
             fbars = [None, None]
+            reg_any = False
             for _ in range(3):
                 x, _, lam_g, mu_g, reg = run(tuple(modes), tuple(fbars))
+                reg_any = reg_any or reg
                 _, _, _, Fc, Fg = split(x)
                 ratios = {}
                 if has_tip and modes[0] == STATIONARY:
@@ -392,9 +430,11 @@ class System:
                 modes[k] = INCIPIENT
                 fbars[k] = (Fc if k == 0 else Fg)[:3].copy()
                 if self.incipient_rule == "max-dissipation":
+                    mu_N = (mu_c * Fc[3]) if k == 0 else (mu_g * Fg[3])
                     fbars[k] = self._max_dissipation(
-                        run, split, modes, fbars, k, lam_c if k == 0 else lam_g
+                        run, split, modes, fbars, k, lam_c if k == 0 else lam_g, mu_N
                     )
+            reg = reg_any
             # a sliding contact keeps its start twist as the reference of the step (see _continued)
             if has_tip and modes[0] == SLIPPAGE:
                 fbars[0] = s_c.copy()

@@ -68,6 +68,7 @@ class Finger:
         urdf_path: the URDF file on disk.
         package_dirs: folders searched for meshes.
         joint_names: the n actuated joints, in q order.
+        repairs: inertia tensors the loader replaced (``inertia="repair"``), one line each.
     """
 
     model: pin.Model
@@ -79,6 +80,7 @@ class Finger:
     base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
     base_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
     locked_joints: dict[str, float] = field(default_factory=dict)
+    repairs: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.data = self.model.createData()

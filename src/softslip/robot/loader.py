@@ -75,6 +75,7 @@ def load_finger(
     n_actuated: int | None = None,
     package_dirs: Sequence[str] | None = None,
     check_meshes: bool = True,
+    inertia: str = "strict",
 ) -> Finger:
     """Load and validate a finger.
 
@@ -88,6 +89,11 @@ def load_finger(
         n_actuated: if given, the number of joints that must remain after locking.
         package_dirs: folders for ``package://`` meshes (default: found from the source).
         check_meshes: raise if a mesh file of the URDF is missing.
+        inertia: ``"strict"`` (default) rejects a moving link whose inertia tensor is not
+            physical (not positive semi-definite, or breaking the triangle inequality);
+            ``"repair"`` replaces it by the nearest physical tensor (:func:`repair_inertia`)
+            and lists the change in ``Finger.repairs``. Third-party models (the Allegro hand)
+            ship such tensors.
 
     Raises:
         URDFError: the file is malformed or physically invalid (message names file and element).
@@ -95,7 +101,10 @@ def load_finger(
     """
     urdf_path, default_dirs = resolve_source(source)
     dirs = [str(p) for p in (package_dirs if package_dirs is not None else default_dirs)]
-    validate_urdf(urdf_path, tip_frame=tip_frame)
+    if inertia not in ("strict", "repair"):
+        raise ModelError(f"inertia must be 'strict' or 'repair', got {inertia!r}")
+    validate_urdf(urdf_path, tip_frame=tip_frame, locked_joints=list(locked_joints or {}),
+                  physical_inertia=inertia == "strict")
     if check_meshes:
         _check_meshes(urdf_path, dirs)
     try:
@@ -149,6 +158,18 @@ def load_finger(
             f"found {model.nv}: {[model.names[j] for j in range(1, model.njoints)]}"
         )
 
+    repairs = []
+    if inertia == "repair":
+        for j in range(1, model.njoints):
+            I = model.inertias[j]
+            fixed, change = repair_inertia(np.array(I.inertia))
+            if change > 0.0:
+                model.inertias[j] = pin.Inertia(I.mass, I.lever, fixed)
+                repairs.append(
+                    f"body of joint {model.names[j]!r}: inertia projected onto the physical set "
+                    f"(largest entry change {change:.3g} kg m^2)"
+                )
+
     xyz = [float(x) for x in base_xyz]
     rpy = [float(x) for x in base_rpy]
     if len(xyz) != 3 or len(rpy) != 3 or not all(map(math.isfinite, xyz + rpy)):
@@ -174,4 +195,23 @@ def load_finger(
         base_xyz=tuple(xyz),
         base_rpy=tuple(rpy),
         locked_joints=locked,
+        repairs=repairs,
     )
+
+
+def repair_inertia(I_c: np.ndarray) -> tuple[np.ndarray, float]:
+    """The nearest physical rotational inertia [kg m^2] to ``I_c`` and the largest entry change.
+
+    A tensor about the COM is physical iff its second-moment matrix
+    ``Sigma = tr(I)/2 * 1 - I`` is positive semi-definite (this is the triangle inequality of the
+    principal moments, plus I >= 0). Negative eigenvalues of Sigma are set to zero and the tensor
+    rebuilt, ``I = tr(Sigma) * 1 - Sigma``.
+    """
+    I_c = 0.5 * (I_c + I_c.T)
+    sigma = 0.5 * np.trace(I_c) * np.eye(3) - I_c
+    w, V = np.linalg.eigh(sigma)
+    if w.min() >= -1e-12 * max(abs(w).max(), 1e-300):
+        return I_c, 0.0
+    sigma = (V * np.maximum(w, 0.0)) @ V.T
+    fixed = np.trace(sigma) * np.eye(3) - sigma
+    return fixed, float(np.abs(fixed - I_c).max())

@@ -56,4 +56,5 @@ def perturb_finger(
         base_xyz=finger.base_xyz,
         base_rpy=finger.base_rpy,
         locked_joints=dict(finger.locked_joints),
+        repairs=list(finger.repairs),
     )

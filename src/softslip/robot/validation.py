@@ -21,7 +21,7 @@ import math
 import os
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NoReturn
@@ -414,16 +414,21 @@ def _check_tree(doc: _Doc) -> str:
 # --------------------------------------------------------------------------------------------
 
 
-def _check_inertial(doc: _Doc, link: str, inertial: ET.Element) -> None:
+def _check_inertial(
+    doc: _Doc, link: str, inertial: ET.Element, strict: bool = True, tensor_checks: bool = True
+) -> None:
+    """Check one ``<inertial>``; ``strict=False`` (a link that does not move with the actuated
+    chain) only requires a finite mass >= 0 kg and finite entries."""
     owner = f"link {link!r}"
     cls = URDFInertialError
     _check_origin(doc, cls, owner, inertial)
-    mass_req = "mass must be a finite number > 0 kg"
+    mass_req = "mass must be a finite number > 0 kg" if strict else (
+        "mass must be a finite number >= 0 kg")
     mass_el = inertial.find("mass")
     if mass_el is None:
         doc.fail(cls, owner, inertial, f"{mass_req}; the <inertial> has no <mass value='...'/>")
     (mass,) = _floats(doc, cls, owner, mass_el, "value", mass_req)
-    if not mass > 0.0:
+    if not (mass > 0.0 if strict else mass >= 0.0):
         doc.fail(cls, owner, mass_el, f"{mass_req}; got value={mass_el.get('value')!r}")
 
     inertia_el = inertial.find("inertia")
@@ -448,6 +453,8 @@ def _check_inertial(doc: _Doc, link: str, inertial: ET.Element) -> None:
             [v["ixz"], v["iyz"], v["izz"]],
         ]
     )
+    if not (strict and tensor_checks):
+        return
     trace = float(np.trace(tensor))
     eig = np.linalg.eigvalsh(tensor)  # ascending
     given = ", ".join(f"{k}={v[k]:g}" for k in _INERTIA_KEYS)
@@ -708,6 +715,8 @@ def validate_urdf(
     tip_frame: str | None = None,
     n_actuated: int | None = None,
     base_link: str | None = None,
+    locked_joints: Collection[str] = (),
+    physical_inertia: bool = True,
 ) -> None:
     """Check a URDF file for the errors that yourdfpy and Pinocchio let through.
 
@@ -744,6 +753,13 @@ def validate_urdf(
         tip_frame: name of the link at the finger tip, if the caller needs one.
         n_actuated: required number of actuated (non-fixed, non-mimic) joints on the chain.
         base_link: name of the link the chain starts from (default: the URDF's root link).
+        locked_joints: joints the caller will lock. With ``tip_frame``, the full inertial
+            checks (4.) apply to the links that move with the actuated chain: the subtree below
+            its first actuated, unlocked joint. Other links (a hand's palm and locked fingers,
+            whose placeholder inertias often break the triangle inequality) only need a finite
+            mass >= 0 kg and finite entries: they do not enter the chain's dynamics.
+        physical_inertia: False skips the positive-semi-definite and triangle-inequality checks
+            (for a caller that repairs the tensors, see softslip.robot.loader).
 
     Raises:
         URDFSyntaxError: missing/unreadable file, malformed XML (with line and column), wrong root
@@ -776,9 +792,11 @@ def validate_urdf(
 
     _collect(doc)
     root_link = _check_tree(doc)
+    dynamic = _moving_links(doc, root_link, tip_frame, base_link, set(locked_joints))
     for name, link in doc.links.items():
         for inertial in link.findall("inertial")[:1]:
-            _check_inertial(doc, name, inertial)
+            strict = dynamic is None or name in dynamic
+            _check_inertial(doc, name, inertial, strict=strict, tensor_checks=physical_inertia)
         if len(link.findall("inertial")) > 1:
             doc.fail(
                 URDFInertialError,
@@ -864,6 +882,33 @@ def _check_chain(
                 f"{len(actuated)} actuated (non-fixed, non-mimic) joints: "
                 f"{', '.join(repr(a) for a in actuated) or 'none'}",
             )
+
+
+def _moving_links(
+    doc: _Doc, root_link: str, tip_frame: str | None, base_link: str | None, locked: set[str]
+) -> set[str] | None:
+    """Links below the first actuated, unlocked joint of the chain to the tip (None: all)."""
+    if tip_frame is None or tip_frame not in doc.links:
+        return None
+    parent_joint = {j.child: j for j in doc.joints.values()}
+    chain = []
+    link = tip_frame
+    start = base_link if base_link in doc.links else root_link
+    while link != start and link in parent_joint:
+        chain.append(parent_joint[link])
+        link = parent_joint[link].parent
+    first = next((j for j in reversed(chain) if j.actuated and j.name not in locked), None)
+    if first is None:
+        return None
+    children: dict[str, list[str]] = {}
+    for j in doc.joints.values():
+        children.setdefault(j.parent, []).append(j.child)
+    out, todo = set(), [first.child]
+    while todo:
+        link = todo.pop()
+        out.add(link)
+        todo.extend(children.get(link, ()))
+    return out
 
 
 def _check_yourdfpy(file: Path) -> None:
