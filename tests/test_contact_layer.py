@@ -257,19 +257,10 @@ def test_ramped_push_crosses_the_surface_once(make_coupled, sliding_push):
 
 
 # ---------------------------------------------------------------- the static-torque push
-REG_METRIC_BUG = (
-    "src bug: System regularises the stationary rows as q_s'' + eps diag(1, 1, lambda^2) F = 0; "
-    "the spin row is dimensionally wrong (eps lambda^2 m_z is m^4/s^2, not rad/s^2) and "
-    "inverts Eq. 4's normality metric diag(1, 1, 1/lambda^2): the statically indeterminate "
-    "part of the tip wrench goes into a huge spin moment, B_c = 69 for a push using 16 % of "
-    "the tip's capacity, and Table 1 makes the tip slip. With 1/lambda^2 both stay stationary "
-    "(B_c = 0.160, B_g = 0.453); the run then still stops ('Singular matrix') because "
-    "Simulator._project solves the rank-5 6x6 S M^-1 S^T of two stuck contacts with "
-    "np.linalg.solve; with lstsq there it runs, but the eps compliance lets theta_o creep "
-    "(6.8e-15 rad after 1 s): regularised stationary accelerations are not set to exactly zero"
-)
-
-
+# Both contacts stationary under a torque source: Eq. 26 is singular (rank J[:3, :3] = 2, see
+# test_coupled_system) and regularised; the regularisation must not invent a spin moment (its
+# spin row is eps / lambda^2, Eq. 4's metric), the stick projection must cope with the dependent
+# constraints, and the object must not creep.
 def _static_hold(make_coupled, undamped_finger, f_push, N):
     """Constant joint torques holding the tip on the box with normal force N and pushing the
     box with the horizontal force f_push: tau = g(q) - J_c^T F, F = [-f_push, 0, N] on the
@@ -281,7 +272,6 @@ def _static_hold(make_coupled, undamped_finger, f_push, N):
     return cs, tau
 
 
-@pytest.mark.xfail(strict=True, reason=REG_METRIC_BUG)
 def test_static_torque_push_inside_both_surfaces_is_exact_stiction(make_coupled,
                                                                    undamped_finger):
     N = 0.5

@@ -84,6 +84,22 @@ def _paper_kinematics_power(folder: Path) -> float:
     return float(np.max(np.sum(F[:, :3] * true, axis=1)))
 
 
+def _max_rel_diff(a: dict, b: dict) -> tuple[str, float]:
+    """The metric with the largest relative difference between two runs, and that difference."""
+    worst = ("", 0.0)
+    for key, va in a.items():
+        if key.startswith("n_state_switches") or key not in b:
+            continue
+        for x, y in zip(np.atleast_1d(va), np.atleast_1d(b[key])):
+            if y == 0.0:
+                rel = 0.0 if x == 0.0 else math.inf
+            else:
+                rel = abs(x - y) / abs(y)
+            if rel > worst[1]:
+                worst = (key, float(rel))
+    return worst
+
+
 def run_paper(
     out: Path, report: Path | None = None, replay: bool = True, progress: bool = True
 ) -> int:
@@ -95,7 +111,7 @@ def run_paper(
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(jobs) + 2 * len(SENSOR_DTS) + 1 + 2 + 2, desc="paper", unit="run")
+        bar = tqdm(total=len(jobs) + 2 * len(SENSOR_DTS) + 1 + 2 + 2 + 2, desc="paper", unit="run")
 
     def tick():
         if bar is not None:
@@ -158,6 +174,16 @@ def run_paper(
         }
         tick()
     data["kinematics"] = kin
+    # convergence: the main scenarios' metrics against a run at dt / 4
+    conv = {}
+    for name in ("paper-s1", "paper-s2-mu0.2"):
+        dt = load_scenario(name)["sim"]["dt"]
+        summary, _ = _run(name, out, {"sim.dt": dt / 4}, f"convergence/{name}-dt{dt / 4:g}")
+        conv[name] = {"dt": dt, "dt_fine": dt / 4, "status": summary["status"],
+                      "max_rel_diff": _max_rel_diff(data["runs"][name]["metrics"],
+                                                    summary["metrics"])}
+        tick()
+    data["convergence"] = conv
     if bar is not None:
         bar.close()
 
@@ -463,6 +489,14 @@ def render_report(data: dict[str, Any], fig_rel: str) -> str:
             f"{_f(m.get('final_N_c'))} | {_f(m.get('slip_stop_time_s'))} | "
             f"{_f(r['max_tip_power_W'])} |"
         )
+    w("")
+    w("## Convergence in the time step")
+    w("")
+    w("| scenario | dt [s] | dt / 4 run | worst metric | relative difference |")
+    w("|---|---|---|---|---|")
+    for name, c in data.get("convergence", {}).items():
+        key, rel = c["max_rel_diff"]
+        w(f"| `{name}` | {c['dt']:g} | {c['status']} | `{key}` | {100 * rel:.2f} % |")
     w("")
     if data.get("replays"):
         w("## Replays")

@@ -1,33 +1,45 @@
 """The hybrid stick/slip integrator.
 
 Scheme: classical fixed-step RK4 on ``y = [q_r, q_r', q_o, q_o', energy integrals]`` with the
-contact hypotheses of Table 1 frozen over the step (each stage solves Eq. 26 with them), plus
-event handling at the hybrid transitions:
+contact hypotheses of Table 1 frozen over the step (each stage solves Eq. 26 with them); the
+output grid is t_k = k dt. Hybrid transitions are events inside a step:
 
 * **slip to stick.** A sliding contact whose twist reverses inside a step,
   ``<s'(t), s'(t+h)>_lambda <= 0`` with the metric diag(1, 1, lambda^2), has its zero crossing
-  located by the Illinois (regula falsi) method on the RK4 step length (tolerance 1e-12 s). At
-  the crossing its sliding twist is set to exactly zero by the plastic-impulse projection
-  ``dv = -M^-1 S^T (S M^-1 S^T)^-1 S v`` (S: slip Jacobians of the contacts that are at zero
-  velocity), then Table 1 runs again and the rest of the step is integrated. A sliding contact
-  whose speed falls below 1e-14 m/s is treated the same way.
-* **stick to slip.** A contact at zero velocity is tested by Table 1 at the start of every step
-  (and after every event): B >= 1 makes it incipient slip, and it slides from there. This
-  transition is taken at step boundaries, so it is first order in dt.
-* **Position-level constraints.** d is always ``z_tip - W`` (the contact constraint of Eq. 12.3,
-  row 4, held exactly), and the velocities of contacts at zero velocity are re-projected after
-  every step, so stiction has no drift.
+  located by the Illinois (regula falsi) method on the RK4 step length (tolerance 1e-12 s).
+  Within the step the slippage law is continued smoothly through the reversal (system._continued),
+  so the locator sees the true crossing. At the crossing the sliding twist is set to exactly zero
+  by the plastic-impulse projection ``dv = -M^-1 S^T (S M^-1 S^T)^+ S v`` (S: slip Jacobians of the
+  contacts at zero velocity; the kinetic energy it removes is recorded), then Table 1 runs again
+  and the rest of the step is integrated.
+* **stick to slip.** A stationary contact's load ratio B crossing 1 inside a step is located the
+  same way (one extra solve at the step end, reused as the next grid point's solve); Table 1
+  then switches it to incipient slip.
+* **stiff slow slip.** As |s'| -> 0 the friction direction's gain mu N / |s'| makes sliding stiff.
+  A trial step whose sliding twist turns by more than ~26 degrees or changes by more than its
+  own size is halved (down to dt/256); at the finest sub-step a contact whose stationary
+  hypothesis holds (B < 1) is stuck.
+* **position-level constraints.** d is always ``z_tip - W`` (Eq. 12.3, row 4, held exactly), the
+  velocities of contacts at zero velocity are re-projected after every step, and a stationary
+  ground contact has exactly zero object acceleration, so stiction has no drift.
 
-Why RK4: within a contact mode the dynamics is smooth and non-stiff under the same-step
-controller (the PD poles are at a few rad/s), so a 4th-order explicit scheme buys accuracy at
-1 ms steps; located slip-to-stick events keep the order for a sliding object (tests measure ~4),
-while step-boundary stick-to-slip and the running maximum Phi (held per step) make a coupled
-closed-loop run first order (tests measure it). The open-loop finger with the damper C_eq is stiff
-(time constant ~ m_eff / C_eq): use dt <= 1e-4 s there.
+Why RK4: within a contact mode the same-step closed loop is smooth and non-stiff (the PD poles
+are at a few rad/s), so a 4th-order explicit scheme is accurate at 1 ms. Measured orders
+(tests/test_integrator_convergence.py): 4.0 inside a mode; 3.3 for a sliding box's stop time
+when the stop is smooth (I / (m lambda^2) >= 4); no clean order for the paper's box, whose Eq. 5
+solution is only C^P at the stop (P = I / (m lambda^2) = 1.15; errors stay below 5e-5 relative);
+1.5 to 2 for the closed-loop coupled run (Phi's running maximum and the region boundaries of
+Eq. 28 are not events). The open-loop finger with the damper C_eq is stiff (time constant
+~ m_eff / C_eq): use dt <= 1e-4 s there.
 
-Failure stops (status, never a silent NaN): non-finite state, d outside (0, R), the tip
-bottoming out (contact radius above 0.99 R, where the power law of Eq. 8 no longer describes a
-hemisphere), tip lift-off (N_c <= 0), the contact centre leaving the object's top face.
+* Torque limits: with ``stop_on_torque_limit`` a joint torque beyond the URDF effort stops
+  the run; otherwise nothing is saturated (Eq. 19 needs the exact torque) and the runner
+  records the violations in the summary.
+* Stops (never a silent NaN; the status names the time, the quantity and its value):
+  non-finite state, d outside (0, R), the tip bottoming out (contact radius above 0.99 R, where
+  the power law of Eq. 8 no longer describes a hemisphere), tip lift-off (N_c <= 0), the contact
+  centre leaving the object's top face, more than 400 sub-steps or events in one step (a
+  chattering contact).
 """
 
 from __future__ import annotations
