@@ -51,9 +51,8 @@ def test_lambda_c_is_the_moment_to_force_ratio_of_the_pressure_profile():
     from scipy.integrate import quad
 
     for k in (2.0, 3.0, 5.0):
-        p = lambda rho, k=k: (1 - rho**k) ** (1 / k)  # noqa: E731
-        f = quad(lambda rho: p(rho) * rho, 0, 1)[0]
-        m = quad(lambda rho: p(rho) * rho * rho, 0, 1)[0]
+        f = quad(lambda rho, k=k: (1 - rho**k) ** (1 / k) * rho, 0, 1)[0]
+        m = quad(lambda rho, k=k: (1 - rho**k) ** (1 / k) * rho * rho, 0, 1)[0]
         assert math.isclose(m / f, lambda_c_ratio(k), rel_tol=1e-9)
 
 
