@@ -21,7 +21,7 @@
   (visual only: the tip is massless).
 -->
 <robot name="four_link_finger">
-  <material name="finger_green"><color rgba="0.15 0.65 0.35 1"/></material>
+  <material name="finger_olive"><color rgba="0.45 0.50 0.15 1"/></material>
   <material name="tip_orange"><color rgba="0.95 0.55 0.1 1"/></material>
   <material name="base_grey"><color rgba="0.4 0.4 0.4 1"/></material>
 
@@ -37,7 +37,7 @@
   <link name="link1">
     <inertial><origin xyz="0 0 0.0125"/><mass value="0.02"/>
       <inertia ixx="1.0416666666666667e-06" iyy="1.0416666666666667e-06" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.0125"/><geometry><cylinder radius="0.006" length="0.025"/></geometry><material name="finger_green"/></visual>
+    <visual><origin xyz="0 0 0.0125"/><geometry><cylinder radius="0.006" length="0.025"/></geometry><material name="finger_olive"/></visual>
     <collision><origin xyz="0 0 0.0125"/><geometry><cylinder radius="0.006" length="0.025"/></geometry></collision>
   </link>
 
@@ -49,7 +49,7 @@
   <link name="link2">
     <inertial><origin xyz="0 0 0.1"/><mass value="0.2"/>
       <inertia ixx="0.0006666666666666669" iyy="0.0006666666666666669" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry><material name="finger_green"/></visual>
+    <visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry><material name="finger_olive"/></visual>
     <collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry></collision>
   </link>
 
@@ -61,7 +61,7 @@
   <link name="link3">
     <inertial><origin xyz="0 0 0.05"/><mass value="0.1"/>
       <inertia ixx="8.333333333333336e-05" iyy="8.333333333333336e-05" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.006" length="0.1"/></geometry><material name="finger_green"/></visual>
+    <visual><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.006" length="0.1"/></geometry><material name="finger_olive"/></visual>
     <collision><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.006" length="0.1"/></geometry></collision>
   </link>
 
@@ -73,7 +73,7 @@
   <link name="link4">
     <inertial><origin xyz="0 0 0.05"/><mass value="0.1"/>
       <inertia ixx="8.333333333333336e-05" iyy="8.333333333333336e-05" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.006" length="0.1"/></geometry><material name="finger_green"/></visual>
+    <visual><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.006" length="0.1"/></geometry><material name="finger_olive"/></visual>
     <collision><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.006" length="0.1"/></geometry></collision>
   </link>
 

@@ -21,7 +21,7 @@
   (visual only: the tip is massless).
 -->
 <robot name="two_link_planar_finger">
-  <material name="finger_purple"><color rgba="0.55 0.25 0.75 1"/></material>
+  <material name="finger_slate"><color rgba="0.25 0.30 0.40 1"/></material>
   <material name="tip_orange"><color rgba="0.95 0.55 0.1 1"/></material>
   <material name="base_grey"><color rgba="0.4 0.4 0.4 1"/></material>
 
@@ -36,7 +36,7 @@
   <link name="link1">
     <inertial><origin xyz="0 0 0.0125"/><mass value="0.02"/>
       <inertia ixx="1.0416666666666667e-06" iyy="1.0416666666666667e-06" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.0125"/><geometry><cylinder radius="0.006" length="0.025"/></geometry><material name="finger_purple"/></visual>
+    <visual><origin xyz="0 0 0.0125"/><geometry><cylinder radius="0.006" length="0.025"/></geometry><material name="finger_slate"/></visual>
     <collision><origin xyz="0 0 0.0125"/><geometry><cylinder radius="0.006" length="0.025"/></geometry></collision>
   </link>
 
@@ -48,7 +48,7 @@
   <link name="link2">
     <inertial><origin xyz="0 0 0.1"/><mass value="0.2"/>
       <inertia ixx="0.0006666666666666669" iyy="0.0006666666666666669" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry><material name="finger_purple"/></visual>
+    <visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry><material name="finger_slate"/></visual>
     <collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry></collision>
   </link>
 
@@ -60,7 +60,7 @@
   <link name="link3">
     <inertial><origin xyz="0 0 0.1"/><mass value="0.2"/>
       <inertia ixx="0.0006666666666666669" iyy="0.0006666666666666669" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry><material name="finger_purple"/></visual>
+    <visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry><material name="finger_slate"/></visual>
     <collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.006" length="0.2"/></geometry></collision>
   </link>
 

@@ -113,6 +113,36 @@ class _Stop(Exception):
     pass
 
 
+def _illinois(g, h: float, g0: float):
+    """Root of g on (0, h] by the Illinois method, given g(0) = g0 > 0 and g(h) <= 0.
+
+    ``g(tau)`` returns ``(value, payload)``. Returns ``(tau, payload)`` at the right end of the
+    final bracket (value <= 0 there), bracket width <= EVENT_TOL [s].
+    """
+    lo, g_lo = 0.0, g0
+    hi = h
+    g_hi, pay_hi = g(hi)
+    side = 0
+    for _ in range(60):
+        if hi - lo <= EVENT_TOL:
+            break
+        mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo) if g_lo != g_hi else 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            mid = 0.5 * (lo + hi)
+        g_mid, pay_mid = g(mid)
+        if g_mid <= 0.0:
+            hi, g_hi, pay_hi = mid, g_mid, pay_mid
+            if side == -1:
+                g_lo *= 0.5
+            side = -1
+        else:
+            lo, g_lo = mid, g_mid
+            if side == 1:
+                g_hi *= 0.5
+            side = 1
+    return hi, pay_hi
+
+
 def _check_positive(name: str, value: float) -> float:
     value = float(value)
     if not math.isfinite(value) or value <= 0:
@@ -232,32 +262,13 @@ class Simulator:
             yt = self._rk4(t, y0, tau, tuple(stuck), frozen)
             loss = self._project(yt, held)
             sol, _, _, _ = self._eval(t + tau, yt, tuple(stuck), frozen)
-            return 1.0 - self._load_ratios(sol, modes), yt, loss
+            return 1.0 - self._load_ratios(sol, modes), (yt, loss)
 
-        lo, g_lo = 0.0, 1.0 - self._load_ratios(self._eval(t, y0, tuple(stuck), frozen)[0], modes)
-        hi = h
-        g_hi, y_hi, loss_hi = g(hi)
-        if g_lo <= 0.0:
+        g0 = 1.0 - self._load_ratios(self._eval(t, y0, tuple(stuck), frozen)[0], modes)
+        if g0 <= 0.0:
             return None  # already at the limit at the start: Table 1 handles it there
-        side = 0
-        for _ in range(60):
-            if hi - lo <= EVENT_TOL:
-                break
-            mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo) if g_lo != g_hi else 0.5 * (lo + hi)
-            if not lo < mid < hi:
-                mid = 0.5 * (lo + hi)
-            g_mid, y_mid, loss_mid = g(mid)
-            if g_mid <= 0.0:
-                hi, g_hi, y_hi, loss_hi = mid, g_mid, y_mid, loss_mid
-                if side == -1:
-                    g_lo *= 0.5
-                side = -1
-            else:
-                lo, g_lo = mid, g_mid
-                if side == 1:
-                    g_hi *= 0.5
-                side = 1
-        return hi, y_hi, loss_hi
+        tau, (y_hi, loss_hi) = _illinois(g, h, g0)
+        return tau, y_hi, loss_hi
 
     def _deriv(self, t, y, stuck, frozen):
         sol, _, _, _ = self._eval(t, y, stuck, frozen)
@@ -669,27 +680,7 @@ class Simulator:
                 yt = self._rk4(t, y0, tau, tuple(stuck), frozen)
                 return self._dot(a0, self._slips(yt)[i], lam), yt
 
-            lo, g_lo = 0.0, self._dot(a0, a0, lam)
-            hi = h
-            g_hi, y_hi = g(hi)
-            side = 0
-            for _ in range(60):
-                if hi - lo <= EVENT_TOL:
-                    break
-                mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo) if g_lo != g_hi else 0.5 * (lo + hi)
-                if not lo < mid < hi:
-                    mid = 0.5 * (lo + hi)
-                g_mid, y_mid = g(mid)
-                if g_mid <= 0.0:
-                    hi, g_hi, y_hi = mid, g_mid, y_mid
-                    if side == -1:
-                        g_lo *= 0.5
-                    side = -1
-                else:
-                    lo, g_lo = mid, g_mid
-                    if side == 1:
-                        g_hi *= 0.5
-                    side = 1
+            hi, y_hi = _illinois(g, h, self._dot(a0, a0, lam))
             if best is None or hi < best[0] - EVENT_TOL:
                 best = (hi, y_hi, [i])
             elif abs(hi - best[0]) <= EVENT_TOL:
