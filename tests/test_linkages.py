@@ -177,7 +177,11 @@ def test_two_link_finger_cannot_move_the_tip_sideways_or_turn_it():
     for q_r, d in _random_states(finger, seed=14):
         J = finger.contact_jacobian(np.append(q_r, d))
         assert np.abs(J[1:3, :2]).max() < 1e-12
-        assert np.linalg.matrix_rank(J[[0, 3], :2]) == 2 or abs(np.sin(q_r[1])) < 1e-3
+        J_t = finger.tip_jacobian(q_r)
+        assert np.abs(J_t[1]).max() < 1e-12
+        # x and z are independent except with the elbow straight or folded (sin q3 = 0)
+        if abs(np.sin(q_r[1])) > 1e-2:
+            assert np.linalg.svd(J_t[[0, 2]], compute_uv=False)[-1] > 1e-4
 
 
 def test_redundant_fingers_have_four_joints_and_a_full_rank_tip_jacobian_at_the_start():

@@ -19,6 +19,8 @@ output grid is t_k = k dt. Hybrid transitions are events inside a step:
   A trial step whose sliding twist turns by more than ~26 degrees or changes by more than its
   own size is halved (down to dt/256); at the finest sub-step a contact whose stationary
   hypothesis holds (B < 1) is stuck.
+* **friction bands.** The ground's mu is held over a step; the object's y crossing an edge of an
+  Eq. 28 band is located the same way and the step is split there.
 * **position-level constraints.** d is always ``z_tip - W`` (Eq. 12.3, row 4, held exactly), the
   velocities of contacts at zero velocity are re-projected after every step, and a stationary
   ground contact has exactly zero object acceleration, so stiction has no drift.
@@ -28,8 +30,7 @@ are at a few rad/s), so a 4th-order explicit scheme is accurate at 1 ms. Measure
 (tests/test_integrator_convergence.py): 4.0 inside a mode; 3.3 for a sliding box's stop time
 when the stop is smooth (I / (m lambda^2) >= 4); no clean order for the paper's box, whose Eq. 5
 solution is only C^P at the stop (P = I / (m lambda^2) = 1.15; errors stay below 5e-5 relative);
-1.5 to 2 for the closed-loop coupled run (Phi's running maximum and the region boundaries of
-Eq. 28 are not events). The open-loop finger with the damper C_eq is stiff (time constant
+1.5 to 2 for the closed-loop coupled run (Phi's running maximum is not an event). The open-loop finger with the damper C_eq is stiff (time constant
 ~ m_eff / C_eq): use dt <= 1e-4 s there.
 
 * Torque limits: with ``stop_on_torque_limit`` a joint torque beyond the URDF effort stops
@@ -463,6 +464,7 @@ class Simulator:
         n_stick_tests = 0
         n_substeps = 0
         n_slip_events = 0
+        n_region_events = 0
         self._cache = None
         n_reg = 0
         status = "ok"
@@ -523,7 +525,7 @@ class Simulator:
                     if h_left <= EVENT_TOL:
                         break
                     h = min(h_try, h_left)
-                    frozen = (modes, fbars)
+                    frozen = (modes, fbars, self.system.ground.mu_at(y[s_qo][1]))
                     y1 = self._rk4(t_loc, y, h, tuple(stuck), frozen)
                     s0, s1 = self._slips(y), self._slips(y1)
                     bad = self._under_resolved(modes, s0, s1)
@@ -532,7 +534,18 @@ class Simulator:
                         n_substeps += 1
                         continue
                     event = self._find_event(t_loc, y, h, stuck, modes, frozen, s0, s1)
-                    if event is None:
+                    region = self._region_crossing(t_loc, y, y1, h, stuck, frozen,
+                                                   event[0] if event else h)
+                    if region is not None:
+                        tau_r, y_r = region
+                        n_region_events += 1
+                        y = y_r
+                        t_loc += tau_r
+                        h_left -= tau_r
+                        for i in (0, 1):
+                            if modes[i] == INCIPIENT:
+                                stuck[i] = False
+                    elif event is None:
                         if bad:
                             stuck_now = self._stick_test(t_loc, y, stuck, bad)
                             if stuck_now:
@@ -614,6 +627,7 @@ class Simulator:
             "n_stick_tests": n_stick_tests,
             "n_substeps": n_substeps,
             "n_stick_to_slip_events": n_slip_events,
+            "n_friction_region_events": n_region_events,
         }
         if self.drive is not None and hasattr(self.drive, "n_damped"):
             extra["n_damped"] = int(self.drive.n_damped)
@@ -657,6 +671,40 @@ class Simulator:
             if modes_t[i] == STATIONARY:
                 out.append(i)
         return out
+
+    def _region_crossing(self, t, y0, y1, h, stuck, frozen, before):
+        """The object's y crossing an edge of an Eq. 28 friction band inside (0, before].
+
+        Returns (tau, y(tau)) just past the edge (the new band's mu applies from there), or None.
+        """
+        ground = self.system.ground
+        if not ground.regions:
+            return None
+        iy = self._sl[2].start + 1
+        ya, yb = float(y0[iy]), float(y1[iy])
+        if ground.mu_at(ya) == ground.mu_at(yb) and before >= h:
+            return None
+        edges = [e for r in ground.regions for e in (r.y_min, r.y_max)]
+        crossed = [e for e in edges if min(ya, yb) < e <= max(ya, yb) or
+                   min(ya, yb) <= e < max(ya, yb)]
+        if not crossed or ground.mu_at(ya) == ground.mu_at(yb):
+            return None
+        b = min(crossed, key=lambda e: abs(e - ya))
+        sgn = 1.0 if b > ya else -1.0
+
+        def g(tau):
+            yt = self._rk4(t, y0, tau, tuple(stuck), frozen)
+            return sgn * (b - yt[iy]), yt
+
+        if sgn * (b - ya) <= 0.0:
+            return None
+        tau, y_t = _illinois(g, h, sgn * (b - ya))
+        if tau > before:
+            return None  # a stick event comes first
+        if ground.mu_at(y_t[iy]) == ground.mu_at(ya):
+            y_t = y_t.copy()
+            y_t[iy] = b + sgn * 1e-15 * max(1.0, abs(b))  # land on the new side of the edge
+        return tau, y_t
 
     def _find_event(self, t, y0, h, stuck, modes, frozen, s0, s1):
         """Earliest slip-to-stick event in (0, h]: (tau, y(tau), contacts) or None."""

@@ -240,12 +240,13 @@ class System:
         return f_bar if f is None or not np.all(np.isfinite(f)) else f
 
     # ------------------------------------------------------------------ one solve
-    def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack):
-        """Build Eq. 26 for given contact hypotheses and solve it."""
+    def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_g=None):
+        """Build Eq. 26 for given contact hypotheses and solve it (mu_g: frozen ground mu)."""
         obj, gnd = self.obj, self.ground
         law_g = gnd.law
         lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
-        mu_g = gnd.mu_at(q_o[1])
+        if mu_g is None:
+            mu_g = gnd.mu_at(q_o[1])
         A, b = self._A, self._b
         A.fill(0.0)
         b.fill(0.0)
@@ -364,7 +365,9 @@ class System:
 
         Args:
             stuck: (tip, ground): whether each contact is at zero sliding velocity.
-            frozen: ((mode_c, mode_g), (fbar_c, fbar_g)) to reuse within an integration step.
+            frozen: ((mode_c, mode_g), (fbar_c, fbar_g)[, mu_g]) to reuse within an integration
+                step; mu_g, if given, holds the ground's friction coefficient over the step
+                (a crossing of an Eq. 28 band edge is an event of the integrator).
             terms: the finger terms at (q_r, v_r) if already computed (see finger_terms).
 
         Returns:
@@ -386,8 +389,12 @@ class System:
             s_c = np.zeros(3)
         has_tip = self.finger is not None
 
+        mu_frozen = frozen[2] if frozen is not None and len(frozen) > 2 else None
+
         def run(modes, fbars):
-            return self._assemble_and_solve(q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack)
+            return self._assemble_and_solve(
+                q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_frozen
+            )
 
         def split(x):
             n = self.n
@@ -403,7 +410,7 @@ class System:
 
         lam_g = mu_g = 0.0
         if frozen is not None:
-            modes, fbars = frozen
+            modes, fbars = frozen[0], frozen[1]
             x, _, lam_g, mu_g, reg = run(modes, fbars)
         else:
             # a contact is at zero velocity if flagged so, or if its twist is exactly zero
