@@ -13,10 +13,10 @@
   What it can and cannot do: with two joints it controls the tip's x (pushing) and z (the normal
   force, through d) but NOT y, and it cannot turn about z. Its tip task is pushing the box along
   the x axis on the line y = 0 while regulating the normal force; softslip's controller then
-  inverts the 3x2 J_t with a damped least-squares pseudo-inverse (the y row is identically zero,
-  so that component of the task acceleration is ignored). A lateral force or moment on the tip
-  is carried by the joints' bearings, not resisted by the actuators: the box cannot be steered
-  sideways, and any y or theta error it picks up is not corrected.
+  inverts the 3x2 J_t with a least-squares pseudo-inverse, damped near singularities (the y row
+  is identically zero, so the y component of the task acceleration is ignored). A lateral force
+  or moment on the tip is carried by the joints' bearings, not resisted by the actuators: the
+  box cannot be steered sideways, and any y or theta error it picks up is not corrected.
   The frame "tip" sits at o_tip, the centre of the soft hemisphere of radius R = 0.02 m
   (visual only: the tip is massless).
 -->

@@ -192,12 +192,16 @@ def check_reaches_plane(finger: Finger, z: float, samples: int = 4000) -> None:
 def check_path_reachable(
     finger: Finger, path: Path, t_end: float, z: float, q0: np.ndarray, n: int = 60
 ) -> None:
-    """Raise KinematicsError if the tip cannot follow the path at height z [m] (warm-started IK)."""
+    """Raise KinematicsError if the tip cannot follow the path at height z [m] (warm-started IK).
+
+    Geometric reach only: joint limits are not enforced here; a run that crosses them records
+    the violations in its summary (runner.limit_report).
+    """
     q = q0.copy()
     for t in np.linspace(0.0, t_end, n):
         p = path.evaluate(float(t))[0]
         target = np.array([p[0], p[1], z])
-        q, res = _newton(finger, target, q, iters=60)
+        q, res = _newton(finger, target, q, iters=60, limits=False)
         if res > 1e-6:
             raise KinematicsError(
                 f"the desired path leaves the finger's workspace at t = {t:.3g} s: point "

@@ -111,6 +111,8 @@ def _run(args) -> int:
         return 0
     run = run_scenario(scenario, out, progress=not args.quiet)
     m = run.summary["metrics"]
+    if not m:  # stopped before a second sample: no metrics
+        return _fail(run.summary["status"], 1)
     if args.figures:
         from .figures import run_figures
 

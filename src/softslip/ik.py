@@ -14,8 +14,13 @@ from .errors import KinematicsError
 from .robot.finger import Finger
 
 
-def _newton(finger: Finger, target: np.ndarray, q: np.ndarray, iters: int = 200):
-    lo, hi = finger.model.lowerPositionLimit, finger.model.upperPositionLimit
+def _newton(finger: Finger, target: np.ndarray, q: np.ndarray, iters: int = 200,
+            limits: bool = True):
+    """Damped Gauss-Newton; ``limits`` keeps q within the URDF joint limits."""
+    if limits:
+        lo, hi = finger.model.lowerPositionLimit, finger.model.upperPositionLimit
+    else:
+        lo = hi = None
     for _ in range(iters):
         err = target - finger.tip_position(q)
         if np.linalg.norm(err) < 1e-13:
@@ -23,7 +28,7 @@ def _newton(finger: Finger, target: np.ndarray, q: np.ndarray, iters: int = 200)
         J = finger.tip_jacobian(q)
         lam2 = 1e-10 + 1e-4 * float(err @ err)
         dq = J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(3), err)
-        q = np.clip(q + dq, lo, hi)
+        q = q + dq if lo is None else np.clip(q + dq, lo, hi)
     return q, float(np.linalg.norm(target - finger.tip_position(q)))
 
 

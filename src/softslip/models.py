@@ -17,7 +17,7 @@ def models_dir() -> Path:
 
 
 def model_path(name: str) -> Path:
-    """Absolute path of a shipped URDF, e.g. ``model_path("three_link_soft_finger.urdf")``."""
+    """Absolute path of a shipped URDF, e.g. ``model_path(name)`` with a file name from models/."""
     path = models_dir() / name
     if not path.is_file():
         available = sorted(p.name for p in models_dir().glob("*.urdf"))

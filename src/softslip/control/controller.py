@@ -23,9 +23,11 @@ Readings of "measured F_c":
   dt below about m_eff / C_eq (a fraction of a millisecond for Table 2).
 
 The controller keeps its own finger model (default: the plant's). Where J_t is not square or is
-near-singular (smallest singular value below ``sigma_min``) a damped least-squares inverse
-``J^T (J J^T + rho^2 I)^-1`` is used, with a joint-space posture term in its null space; each such
-evaluation is counted in ``n_damped``.
+near-singular (smallest singular value below ``sigma_min``) a damped least-squares inverse from
+the SVD, ``V diag(sigma / (sigma^2 + rho^2)) U^T``, is used (rho = 0 while well conditioned):
+with more than 3 joints it adds a joint-space posture term in its null space; with fewer than 3
+(a 2-link finger) it is the least-squares inverse, so the tip follows the projection of ``a``
+onto the directions it can move in. Each damped evaluation is counted in ``n_damped``.
 """
 
 from __future__ import annotations
@@ -142,13 +144,14 @@ class SlipController(Drive):
         if n == 3 and abs(np.linalg.det(J_t)) > self.sigma_min**3:
             qdd = np.linalg.solve(J_t, rhs)
         else:
-            s = np.linalg.svd(J_t, compute_uv=False)
-            damped = n != 3 or s[-1] < self.sigma_min
-            rho2 = self.rho**2 if s[-1] < self.sigma_min else 0.0
-            if damped and s[-1] < self.sigma_min:
+            # damped least squares from the SVD: sigma / (sigma^2 + rho^2) on each direction,
+            # which is the plain pseudo-inverse (rho = 0) while J_t is well conditioned; for a
+            # finger with fewer than 3 joints it is the least-squares inverse of the 3-D task
+            U, sv, Vt = np.linalg.svd(J_t, full_matrices=False)
+            rho2 = self.rho**2 if sv[-1] < self.sigma_min else 0.0
+            if rho2:
                 self.n_damped += 1
-            JJt = J_t @ J_t.T + rho2 * np.eye(3)
-            J_pinv = J_t.T @ np.linalg.solve(JJt, np.eye(3))
+            J_pinv = (Vt.T * (sv / (sv * sv + rho2))) @ U.T
             qdd = J_pinv @ rhs
             if n > 3:
                 q_post = self.q_post if self.q_post is not None else np.zeros(n)

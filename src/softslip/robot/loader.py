@@ -1,7 +1,7 @@
 """Load a finger from a URDF path or an example-robot-data name, with full validation.
 
-One entry point serves every finger: the paper's ``models/three_link_soft_finger.urdf``, a user's
-own file anywhere on disk, or a robot of example-robot-data such as ``"finger_edu"``. The URDF goes
+One entry point serves every finger: a shipped URDF of ``models/``, a user's own file anywhere on
+disk, or a robot of example-robot-data given by its name. The URDF goes
 through :func:`softslip.robot.validation.validate_urdf` (the physical checks that neither yourdfpy
 nor Pinocchio perform), then Pinocchio; joints can be locked (``pinocchio.buildReducedModel``)
 and the base placed in the world.
@@ -80,7 +80,7 @@ def load_finger(
     """Load and validate a finger.
 
     Args:
-        source: a URDF path, or an example-robot-data robot name (e.g. ``"finger_edu"``).
+        source: a URDF path, or an example-robot-data robot name.
         tip_frame: the frame at the soft hemisphere's centre o_tip.
         tip: the soft tip's parameters (default: the paper's Table 2).
         base_xyz: position of the URDF root in the world [m].
@@ -92,7 +92,7 @@ def load_finger(
         inertia: ``"strict"`` (default) rejects a moving link whose inertia tensor is not
             physical (not positive semi-definite, or breaking the triangle inequality);
             ``"repair"`` replaces it by the nearest physical tensor (:func:`repair_inertia`)
-            and lists the change in ``Finger.repairs``. Third-party models (the Allegro hand)
+            and lists the change in ``Finger.repairs``. Some third-party models
             ship such tensors.
 
     Raises:
