@@ -118,3 +118,19 @@ def test_uncertainty_plant_differs_from_controller_model():
     m_plant = sum(I.mass for I in setup.plant.model.inertias)
     m_model = sum(I.mass for I in setup.nominal.model.inertias)
     assert math.isclose(m_model - m_plant, 0.02, rel_tol=1e-9)
+
+
+def test_setup_pickles_and_runs_are_deterministic():
+    """A built setup survives pickling (worker processes, Dask) and gives bit-identical runs."""
+    import pickle
+
+    sc = load_scenario("paper-s2-mu0.3").with_overrides({"sim.t_end": 0.3})
+    a = build(sc)
+    b = pickle.loads(pickle.dumps(a))
+    ra = Simulator(a.system, a.controller).run(a.x0, a.dt, a.t_end)
+    rb = Simulator(b.system, b.controller).run(b.x0, b.dt, b.t_end)
+    rc = Simulator(a.system, a.controller).run(a.x0, a.dt, a.t_end)  # the same objects again
+    assert ra.ok and rb.ok
+    for key in ("q", "v", "q_o", "F_c", "F_g", "tau", "state_c"):
+        assert np.array_equal(ra.arrays[key], rb.arrays[key]), key
+        assert np.array_equal(ra.arrays[key], rc.arrays[key]), key

@@ -163,3 +163,18 @@ def test_in_run_failure_exits_one_with_status(tmp_path, capsys):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"].startswith("tip lift-off at t = ")
     assert "N_c = -" in s["status"]
+
+
+def test_replay_subcommand_writes_a_static_page(tmp_path):
+    run = tmp_path / "run"
+    assert main(["run", "paper-s1", "--t-end", "0.1", "--out", str(run), "--quiet"]) == 0
+    html = tmp_path / "replay.html"
+    assert main(["replay", str(run), "--html", str(html)]) == 0
+    text = html.read_text()
+    assert html.stat().st_size < 10e6 and "<html" in text.lower()
+
+
+def test_replay_of_a_missing_folder_fails_cleanly(tmp_path, capsys):
+    assert main(["replay", str(tmp_path / "nothing"), "--html", str(tmp_path / "x.html")]) == 2
+    assert "nothing" in capsys.readouterr().err
+    assert not (tmp_path / "x.html").exists()
