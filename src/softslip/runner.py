@@ -19,7 +19,7 @@ from .results import (
     software_versions,
     write_run,
 )
-from .scenario import Scenario, _strip_none, validate
+from .scenario import Scenario, strip_none, validate
 from .simulator import RunResult, Simulator
 
 
@@ -206,7 +206,7 @@ def run_study(scenario: Scenario, out_dir: Path, progress: bool = False) -> dict
         raw["plant"] = {
             k: sample[k] for k in ("link_length_scale", "link_mass_scale", "object_mass_scale")
         }
-        sub = validate(_strip_none(raw), scenario.source)
+        sub = validate(strip_none(raw), scenario.source)
         t0 = time.perf_counter()
         try:
             run = run_scenario(sub, out_dir / "samples" / sample["label"])

@@ -194,10 +194,11 @@ class Scenario:
                 )
             raw.setdefault(section, {})[field] = value
         raw = {k: v for k, v in raw.items() if v is not None}
-        return validate(_strip_none(raw), self.source)
+        return validate(strip_none(raw), self.source)
 
 
-def _strip_none(raw: dict) -> dict:
+def strip_none(raw: dict) -> dict:
+    """A copy of a parameter tree without the keys whose value is None (unset options)."""
     out = {}
     for key, value in raw.items():
         if isinstance(value, dict):

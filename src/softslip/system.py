@@ -34,7 +34,7 @@ direction f_bar and a B >> 1 that the procedure above resolves.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -132,7 +132,6 @@ class System:
     tip: Contact | None = None
     slip_kinematics: str = "consistent"
     incipient_rule: str = "max-dissipation"
-    _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         if self.incipient_rule not in INCIPIENT_RULES:
