@@ -59,9 +59,10 @@ def test_lambda_c_is_the_moment_to_force_ratio_of_the_pressure_profile():
 def test_lambda_g_table2_and_quadrature():
     assert abs(lambda_g(0.20, 0.15) - 0.0674) <= 5e-5
     for a, b in ((0.1, 0.1), (0.3, 0.05), (0.02, 0.5)):
-        val = dblquad(lambda y, x: math.hypot(x, y), -a / 2, a / 2, -b / 2, b / 2,
-                      epsabs=1e-14, epsrel=1e-12)[0] / (a * b)
-        assert math.isclose(lambda_g(a, b), val, rel_tol=1e-9)
+        # one quadrant (the kink of sqrt(x^2 + y^2) sits at its corner), times four
+        val = 4 * dblquad(lambda y, x: math.hypot(x, y), 0, a / 2, 0, b / 2,
+                          epsabs=1e-13, epsrel=1e-10)[0] / (a * b)
+        assert math.isclose(lambda_g(a, b), val, rel_tol=1e-8)
     with pytest.raises(ParameterError, match="length a"):
         lambda_g(0.0, 0.1)
 
