@@ -84,6 +84,14 @@ def _paper_kinematics_power(folder: Path) -> float:
     return float(np.max(np.sum(F[:, :3] * true, axis=1)))
 
 
+def _rel(path: Path) -> str:
+    """``path`` relative to the working folder when it is below it (portable reports)."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def _max_rel_diff(a: dict, b: dict) -> tuple[str, float]:
     """The metric with the largest relative difference between two runs, and that difference."""
     worst = ("", 0.0)
@@ -196,7 +204,7 @@ def run_paper(
         out / "paper-s3" / "study.json",
         fig_dir,
     )
-    data["figures"] = [str(p) for p in figures]
+    data["figures"] = [_rel(p) for p in figures]
     replays = {}
     if replay:
         try:
@@ -208,7 +216,7 @@ def run_paper(
                 t0 = time.perf_counter()
                 html = write_static_html(out / name, out / name / "replay.html")
                 replays[name] = {
-                    "file": str(html),
+                    "file": _rel(html),
                     "bytes": Path(html).stat().st_size,
                     "seconds": time.perf_counter() - t0,
                 }
