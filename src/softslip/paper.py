@@ -418,8 +418,8 @@ def render_report(data: dict[str, Any], fig_rel: str) -> str:
             f"the first peak, so Φ (the running *maximum* of δ_s, Eq. 22) and N_des do not rise "
             f"and the slip lasts until the object leaves the band. The tip's moment capacity "
             f"μ_c N_c λ_c (λ_c = 0.620 r ≈ 7 mm) is the binding limit, against a ground whose "
-            f"λ_g = 0.067 m is ten times larger. The run is converged in dt (the same slip at "
-            f"dt = 0.25 ms). The paper reports no slip here."
+            f"λ_g = 0.067 m is ten times larger. The paper reports no slip here; the convergence "
+            f"section below compares this run with one at dt / 4. "
         )
     w(
         "* **Scenario 3 is not robust.** The feedback linearisation of Eq. 18 cancels the measured "

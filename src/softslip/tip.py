@@ -89,6 +89,8 @@ class SoftTip:
         if d >= self.R:
             return 0.0
         s = (self.R - d) * (self.R + d)
+        if s <= 0.0:  # d <= -R: not a state of the tip (the simulator stops on d <= 0)
+            return math.inf
         return math.exp((0.5 * math.log(s) - self._log_c) * self._inv_gamma)
 
     def dN_el_dd(self, d: float) -> float:
@@ -96,6 +98,8 @@ class SoftTip:
         if d >= self.R:
             return 0.0
         s = (self.R - d) * (self.R + d)
+        if s <= 0.0:
+            return -math.inf
         return -self.N_el(d) * d / (self.gamma * s)
 
     def N_c(self, d: float, d_dot: float) -> float:
