@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from fd_helpers import material_point_fd
 from softslip.errors import ModelError, URDFError
 from softslip.models import model_path
 from softslip.robot import load_finger
@@ -20,36 +21,6 @@ def finger_edu():
     return load_finger("finger_edu", tip_frame="finger_tip_link", tip=SoftTip(), n_actuated=3)
 
 
-def _material_point_fd(finger, q_r, d, h=1e-6):
-    """Central difference of the fingertip material point that sits at the contact centre now,
-    held fixed in the tip frame, along each joint; the d column is the contact centre's
-    geometric motion -e_z (row v_z) and nothing else."""
-    model, data = finger.model, finger.data
-    fid = finger.frame_id
-    pin.framesForwardKinematics(model, data, q_r)
-    oMf = data.oMf[fid].copy()
-    c_world = oMf.translation - np.array([0.0, 0.0, d])
-    c_local = oMf.rotation.T @ (c_world - oMf.translation)
-    n = finger.n
-    J = np.zeros((4, n + 1))
-    for j in range(n):
-        out = []
-        for s in (+1, -1):
-            q = q_r.copy()
-            q[j] += s * h
-            pin.framesForwardKinematics(model, data, q)
-            M = data.oMf[fid]
-            out.append((M.translation + M.rotation @ c_local, M.rotation.copy()))
-        (p1, R1), (p0, R0) = out
-        dp = (p1 - p0) / (2 * h)
-        # yaw rate from the rotation difference: omega = vee(dR R^T) / (2h)
-        W = (R1 - R0) @ oMf.rotation.T / (2 * h)
-        J[0, j], J[1, j], J[3, j] = dp[0], dp[1], dp[2]
-        J[2, j] = 0.5 * (W[1, 0] - W[0, 1])
-    J[3, n] = -1.0
-    return J
-
-
 def test_finger_edu_loads_through_the_same_entry_point(finger_edu):
     assert finger_edu.n == 3
     assert finger_edu.urdf_path.name == "finger_edu.urdf"
@@ -57,25 +28,25 @@ def test_finger_edu_loads_through_the_same_entry_point(finger_edu):
     assert np.allclose(finger_edu.gravity, [0, 0, -9.81])
 
 
-def test_finger_edu_contact_jacobian_matches_material_point_fd(finger_edu):
+def test_finger_edu_contact_jacobian_matchesmaterial_point_fd(finger_edu):
     rng = np.random.default_rng(3)
     lo, hi = finger_edu.model.lowerPositionLimit, finger_edu.model.upperPositionLimit
     for _ in range(50):
         q_r = rng.uniform(lo, hi)
         d = rng.uniform(0.002, 0.9 * finger_edu.tip.R)
         J = finger_edu.contact_jacobian(np.append(q_r, d))
-        J_fd = _material_point_fd(finger_edu, q_r, d)
+        J_fd = material_point_fd(finger_edu, q_r, d)
         assert np.max(np.abs(J - J_fd)) < 1e-7 * (1 + np.abs(J).max())
 
 
-def test_paper_finger_contact_jacobian_matches_material_point_fd():
+def test_paper_finger_contact_jacobian_matchesmaterial_point_fd():
     finger = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip")
     rng = np.random.default_rng(4)
     for _ in range(50):
         q_r = rng.uniform(-np.pi, np.pi, 3)
         d = rng.uniform(0.002, 0.019)
         J = finger.contact_jacobian(np.append(q_r, d))
-        assert np.max(np.abs(J - _material_point_fd(finger, q_r, d))) < 1e-7
+        assert np.max(np.abs(J - material_point_fd(finger, q_r, d))) < 1e-7
 
 
 def test_finger_edu_kinetic_energy_from_link_velocities(finger_edu):
