@@ -11,6 +11,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -74,7 +75,13 @@ def _started(proc: subprocess.Popen) -> tuple[int, list[int]]:
 
 def _assert_cleaned(server: int, ports: list[int]) -> None:
     assert wait_gone(server, timeout=10), f"meshcat server {server} outlived the command"
-    assert not any(port_listening(p) for p in ports), f"ports {ports} still listening"
+    # the kernel may list a dead process's listening sockets for a moment (seen once in CI
+    # under load): poll, bounded, instead of one snapshot
+    deadline = time.monotonic() + 10.0
+    while any(port_listening(p) for p in ports) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    still = [p for p in ports if port_listening(p)]
+    assert not still, f"ports {still} still listening 10 s after the server exited"
 
 
 def test_normal_end_stops_the_server(run_dir):
