@@ -398,8 +398,11 @@ def _study_figure(path: Path, study_json: Path) -> Path:
         heights = [0.0 if v is None else v for v in values]
         colors = [FAIL_COLOR if f else OK_COLOR for f in failed]
         ax.bar(x, heights, color=colors, width=0.7, zorder=2)
+        positive = [h for h in heights if h > 0]
+        log = key == "peak_N_c" and bool(positive) and max(positive) / min(positive) > 1e3
+        floor = 0.5 * min(positive) if log else 0.0  # where a missing value sits on the axis
         fx = [xi for xi, f in zip(x, failed) if f]
-        fy = [h for h, f in zip(heights, failed) if f]
+        fy = [max(h, floor) for h, f in zip(heights, failed) if f]
         if fx:
             ax.plot(fx, fy, "x", color=FAIL_COLOR, ms=9, mew=2.2, zorder=3, clip_on=False)
         ok_values = [v for v, f in zip(values, failed) if v is not None and not f]
@@ -407,12 +410,19 @@ def _study_figure(path: Path, study_json: Path) -> Path:
             ax.axhline(float(np.median(ok_values)), color="0.3", lw=0.8, ls=":", zorder=1)
         top = max([h for h in heights if h > 0], default=1.0)
         for xi, v, f in zip(x, values, failed):
-            if f and v is None:
-                ax.text(xi, 0.04 * top, "no result", rotation=90, ha="center", va="bottom",
-                        fontsize=7, color=FAIL_COLOR)
+            if f and v is None:  # at 4 % of the axis height, in axis coordinates
+                label = ax.text(xi, 0.04, "no result", rotation=90, ha="center", va="bottom",
+                                fontsize=7, color=FAIL_COLOR, transform=ax.get_xaxis_transform())
+                label.set_in_layout(False)
         ax.set_ylabel(ylabel)
         ax.grid(True, axis="y", lw=0.4, alpha=0.5)
-        ax.set_ylim(0.0, 1.12 * top)
+        if log:
+            # a diverged sample (e.g. a peak N_c of 1e10 N) would flatten every other bar
+            ax.set_yscale("log")
+            ax.set_ylim(floor, 2.0 * max(positive))
+            ax.set_ylabel(ylabel + " (log)")
+        else:
+            ax.set_ylim(0.0, 1.12 * top)
     axes[1].set_xticks(x, labels, rotation=60, ha="right", fontsize=7)
     axes[1].set_xlabel("uncertainty sample")
     if len(samples):
