@@ -91,3 +91,28 @@ def test_missing_mesh_names_the_package_path(tmp_path):
     path.write_text(text)
     with pytest.raises(ModelError, match=r"mesh 'package://my_finger/meshes/tip.stl' not found"):
         load_finger(path, tip_frame="tip")
+
+
+def test_damping_switches_on_the_smallest_singular_value():
+    """sigma_min of J_t, not its determinant, decides (near a straight elbow here)."""
+    finger = load_finger(URDF, tip_frame="tip")
+    ctrl = SlipController(path=EllipsePath(), N_ini=0.05)
+    ctrl.bind(finger)
+    q, v = np.array([0.2, 0.5, 0.001]), np.zeros(3)
+    terms = finger.compute(q, v, plane_z=0.02)
+    sv = np.linalg.svd(terms.J_t, compute_uv=False)
+    assert sv[-1] < ctrl.sigma_min < sv[0] and abs(np.linalg.det(terms.J_t)) > ctrl.sigma_min**3
+    ctrl.output(0.0, q, v, np.array([0.14, -0.08, 0.0]), np.zeros(3), terms, 0.02,
+                (np.zeros(3), 0.007))
+    assert ctrl.n_damped == 1
+
+
+def test_a_desired_force_beyond_the_tip_stops_with_a_status(tmp_path, capsys):
+    """N_des past what the power law can carry (Eq. 25) ends the run cleanly, records kept."""
+    out = tmp_path / "run"
+    code = main(["run", "paper-s1", "--quiet", "--t-end", "0.5", "--out", str(out),
+                 "--set", "tip.gamma=0.3", "--set", "controller.K_s=2000"])
+    assert code == 1
+    s = json.loads((out / "summary.json").read_text())
+    assert "largest force this tip can carry" in s["status"]
+    assert s["status"].startswith("stopped at t = ") and s["t_reached"] > 0.0

@@ -22,7 +22,7 @@ output grid is t_k = k dt. Hybrid transitions are events inside a step:
 * **friction bands.** The ground's mu is held over a step; the object's y crossing an edge of an
   Eq. 28 band is located the same way and the step is split there.
 * **position-level constraints.** d is always ``z_tip - W`` (Eq. 12.3, row 4, held exactly), the
-  velocities of contacts at zero velocity are re-projected after every step, and a stationary
+  velocities of contacts held stationary are re-projected after every accepted advance, and a stationary
   ground contact has exactly zero object acceleration, so stiction has no drift.
 
 Why RK4: within a contact mode the same-step closed loop is smooth and non-stiff (the PD poles
@@ -114,6 +114,12 @@ class _Stop(Exception):
     pass
 
 
+def _copy_terms(terms: FingerTerms) -> FingerTerms:
+    return FingerTerms(
+        **{k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in vars(terms).items()}
+    )
+
+
 def _illinois(g, h: float, g0: float):
     """Root of g on (0, h] by the Illinois method, given g(0) = g0 > 0 and g(h) <= 0.
 
@@ -154,11 +160,13 @@ def _check_positive(name: str, value: float) -> float:
 class Simulator:
     """Steps a :class:`System` under a :class:`Drive` (None for the object alone)."""
 
-    def __init__(self, system: System, drive: Drive | None = None,
-                 stop_on_torque_limit: bool = False):
+    def __init__(
+        self, system: System, drive: Drive | None = None, stop_on_torque_limit: bool = False
+    ):
         self.system = system
         self.drive = drive
         self.stop_on_torque_limit = stop_on_torque_limit
+        self._cache = None
         if system.finger is not None and drive is None:
             raise ParameterError("a system with a finger needs a drive (controller or torques)")
         self.n = system.finger.n if system.finger is not None else 0
@@ -178,7 +186,7 @@ class Simulator:
             c_t, c_y, c_stuck, c_version, result = self._cache
             self._cache = None
             if (
-                c_t == t
+                abs(c_t - t) <= 1e-12 * max(1.0, abs(t))  # sub-steps sum to the grid time
                 and c_stuck == tuple(stuck)
                 and c_version == self._drive_version()
                 and (np.array_equal(c_y, y))
@@ -206,6 +214,8 @@ class Simulator:
 
     def _check_d(self, d: float, t: float) -> None:
         R = self.system.finger.tip.R
+        if not math.isfinite(d):
+            raise _Stop(f"diverged near t = {t:.6g} s: the tip distance d is {d!r}")
         if not 0.0 < d < R:
             what = (
                 "lifted off the object (d >= R)" if d >= R else "went through the object (d <= 0)"
@@ -244,12 +254,7 @@ class Simulator:
                 )
                 if all(m != INCIPIENT for m in m1):
                     if sol1.terms is not None:
-                        sol1.terms = FingerTerms(
-                            **{
-                                k: (v.copy() if isinstance(v, np.ndarray) else v)
-                                for k, v in vars(sol1.terms).items()
-                            }
-                        )
+                        sol1.terms = _copy_terms(sol1.terms)
                     self._cache = (
                         t + h,
                         y1.copy(),
@@ -511,6 +516,8 @@ class Simulator:
             for k in range(n_steps + 1):
                 t = k * dt
                 sol, modes, fbars, out = self._eval(t, y, stuck)
+                if sol.terms is not None:  # the finger reuses its terms object: keep t_k's
+                    sol.terms = _copy_terms(sol.terms)
                 n_reg += sol.regularised
                 self._guard(t, y, sol)
                 record(k, t, y, sol, out)
@@ -525,27 +532,33 @@ class Simulator:
                     if h_left <= EVENT_TOL:
                         break
                     h = min(h_try, h_left)
+                    fine = h <= dt * MIN_SUBSTEP  # the finest sub-step: no more halving
                     frozen = (modes, fbars, self.system.ground.mu_at(y[s_qo][1]))
                     y1 = self._rk4(t_loc, y, h, tuple(stuck), frozen)
                     s0, s1 = self._slips(y), self._slips(y1)
                     bad = self._under_resolved(modes, s0, s1)
-                    if bad and h > dt * MIN_SUBSTEP:
-                        h_try = 0.5 * h
+                    event = None
+                    if not bad or fine:
+                        event = self._find_event(t_loc, y, h, stuck, modes, frozen, s0, s1)
+                    if (bad or (event is not None and self._turned(event, s0))) and not fine:
+                        h_try = 0.5 * h  # resolve the slip before accepting or locating
                         n_substeps += 1
                         continue
-                    event = self._find_event(t_loc, y, h, stuck, modes, frozen, s0, s1)
-                    region = self._region_crossing(t_loc, y, y1, h, stuck, frozen,
-                                                   event[0] if event else h)
+                    region = self._region_crossing(
+                        t_loc, y, y1, h, stuck, frozen, event[0] if event else h
+                    )
+                    held = [stuck[i] and modes[i] == STATIONARY for i in (0, 1)]
+                    which: list[int] = []
                     if region is not None:
-                        tau_r, y_r = region
+                        tau, y_new = region
+                        loss = self._project(y_new, held)
                         n_region_events += 1
-                        y = y_r
-                        t_loc += tau_r
-                        h_left -= tau_r
-                        for i in (0, 1):
-                            if modes[i] == INCIPIENT:
-                                stuck[i] = False
-                    elif event is None:
+                    elif event is not None:
+                        tau, y_new, which = event
+                        n_events += 1
+                        events.append((t_loc + tau, tuple(which)))
+                        loss = 0.0
+                    else:
                         if bad:
                             stuck_now = self._stick_test(t_loc, y, stuck, bad)
                             if stuck_now:
@@ -554,10 +567,10 @@ class Simulator:
                                 for i in stuck_now:
                                     stuck[i] = True
                                 impulse_loss += self._project(y, stuck)
-                                sol_e, modes, fbars, _ = self._eval(t_loc, y, stuck)
+                                _, modes, fbars, _ = self._eval(t_loc, y, stuck)
+                                h_try = dt  # the stiff slip is gone: back to full steps
                                 continue
                         # contacts held stationary over the step keep exactly zero slip
-                        held = [stuck[i] and modes[i] == STATIONARY for i in (0, 1)]
                         loss = self._project(y1, held)
                         crossing = self._stick_to_slip(
                             t_loc,
@@ -571,33 +584,24 @@ class Simulator:
                             held=held,
                         )
                         if crossing is not None:
-                            tau_ev, y_ev, loss = crossing
+                            tau, y_new, loss = crossing
                             n_slip_events += 1
-                            y = y_ev
-                            t_loc += tau_ev
-                            h_left -= tau_ev
-                            impulse_loss += loss
                         else:
-                            y = y1
-                            t_loc += h
-                            h_left -= h
-                            impulse_loss += loss
-                            for i in (0, 1):
-                                if modes[i] == INCIPIENT:
-                                    stuck[i] = False
-                    else:
-                        tau_ev, y_ev, which = event
-                        n_events += 1
-                        events.append((t_loc + tau_ev, tuple(which)))
-                        for i in (0, 1):
-                            if modes[i] == INCIPIENT:
-                                stuck[i] = False
-                        for i in which:
-                            stuck[i] = True
-                        y = y_ev
-                        impulse_loss += self._project(y, stuck)
-                        t_loc += tau_ev
-                        h_left -= tau_ev
+                            # (h_try stays small for the rest of this grid step after a halving:
+                            # growing it back costs accuracy, see the energy-balance test)
+                            tau, y_new = h, y1
+                    # every accepted advance: incipient contacts now slide; reversals stick
+                    for i in (0, 1):
+                        if modes[i] == INCIPIENT:
+                            stuck[i] = False
+                    for i in which:
+                        stuck[i] = True
+                    if which:
+                        loss = self._project(y_new, stuck)
+                    y = y_new
+                    impulse_loss += loss
+                    t_loc += tau
+                    h_left -= tau
                     if h_left > EVENT_TOL:
                         sol_e, modes, fbars, _ = self._eval(t_loc, y, stuck)
                         n_reg += sol_e.regularised
@@ -616,6 +620,9 @@ class Simulator:
             status = str(stop)
         except np.linalg.LinAlgError as exc:
             status = f"stopped at t = {t:.6g} s: singular system ({exc})"
+        except (ParameterError, ArithmeticError, ValueError) as exc:
+            # e.g. N_des beyond what the tip can carry (Eq. 25): keep the records, name it
+            status = f"stopped at t = {t:.6g} s: {exc}"
         finally:
             if bar is not None:
                 bar.close()
@@ -685,8 +692,9 @@ class Simulator:
         if ground.mu_at(ya) == ground.mu_at(yb) and before >= h:
             return None
         edges = [e for r in ground.regions for e in (r.y_min, r.y_max)]
-        crossed = [e for e in edges if min(ya, yb) < e <= max(ya, yb) or
-                   min(ya, yb) <= e < max(ya, yb)]
+        crossed = [
+            e for e in edges if min(ya, yb) < e <= max(ya, yb) or min(ya, yb) <= e < max(ya, yb)
+        ]
         if not crossed or ground.mu_at(ya) == ground.mu_at(yb):
             return None
         b = min(crossed, key=lambda e: abs(e - ya))
@@ -705,6 +713,21 @@ class Simulator:
             y_t = y_t.copy()
             y_t[iy] = b + sgn * 1e-15 * max(1.0, abs(b))  # land on the new side of the edge
         return tau, y_t
+
+    def _turned(self, event, s0) -> bool:
+        """Whether a located crossing is a turn of the twist rather than its stop.
+
+        The event function <s'(0), s'(tau)>_lambda = 0 also vanishes when the twist turns by 90
+        degrees; a true reversal leaves |s'(tau)| small. More than 0.1 |s'(0)| left means the
+        step did not resolve the slip: it is halved.
+        """
+        tau, y_ev, which = event
+        s_ev = self._slips(y_ev)
+        for i in which:
+            lam = s0[2 + i]
+            if self._dot(s_ev[i], s_ev[i], lam) > 0.01 * self._dot(s0[i], s0[i], lam):
+                return True
+        return False
 
     def _find_event(self, t, y0, h, stuck, modes, frozen, s0, s1):
         """Earliest slip-to-stick event in (0, h]: (tau, y(tau), contacts) or None."""

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from ..errors import ParameterError
 from .base import FrictionLaw, Table1Row
 
 _ZERO3 = np.zeros(3)
@@ -22,6 +23,8 @@ class EllipsoidLaw(FrictionLaw):
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
         # Table 1: A = mu |s'|^-1 [x', y', lambda^2 theta']
         speed = math.sqrt(s_dot[0] ** 2 + s_dot[1] ** 2 + (lam * s_dot[2]) ** 2)
+        if speed == 0.0:
+            raise ParameterError("the slippage law needs a non-zero sliding twist (Eq. 5)")
         k = mu / speed
         return Table1Row(0.0, 1.0, np.array([k * s_dot[0], k * s_dot[1], k * lam * lam * s_dot[2]]))
 
@@ -31,6 +34,8 @@ class EllipsoidLaw(FrictionLaw):
     def incipient(self, f_bar: np.ndarray, mu: float, lam: float) -> Table1Row:
         # Table 1: C = -mu (fx^2 + fy^2 + mz^2/lambda^2)^-1/2 [fx, fy, mz]
         size = math.sqrt(f_bar[0] ** 2 + f_bar[1] ** 2 + (f_bar[2] / lam) ** 2)
+        if size == 0.0:
+            raise ParameterError("the incipient-slip row needs a non-zero stationary wrench")
         return Table1Row(0.0, 1.0, (-mu / size) * np.asarray(f_bar, dtype=float))
 
     def load_ratio(self, f: np.ndarray, N: float, mu: float, lam: float) -> float:

@@ -141,13 +141,13 @@ class SlipController(Drive):
         n = model.n
         rhs = a - mt.Jt_dot_v
         J_t = mt.J_t
-        if n == 3 and abs(np.linalg.det(J_t)) > self.sigma_min**3:
-            qdd = np.linalg.solve(J_t, rhs)
+        U, sv, Vt = np.linalg.svd(J_t, full_matrices=False)
+        if n == 3 and sv[-1] >= self.sigma_min:
+            qdd = np.linalg.solve(J_t, rhs)  # exact: Eq. 19 holds to round-off
         else:
             # damped least squares from the SVD: sigma / (sigma^2 + rho^2) on each direction,
             # which is the plain pseudo-inverse (rho = 0) while J_t is well conditioned; for a
             # finger with fewer than 3 joints it is the least-squares inverse of the 3-D task
-            U, sv, Vt = np.linalg.svd(J_t, full_matrices=False)
             rho2 = self.rho**2 if sv[-1] < self.sigma_min else 0.0
             if rho2:
                 self.n_damped += 1
