@@ -221,6 +221,17 @@ def _time_figure(path: Path, title: str, t: np.ndarray, series: Sequence[tuple],
     return _save(fig, path)
 
 
+def _finish_xy_axes(ax: Axes, title: str, patches: Sequence[Patch]) -> None:
+    """Equal-aspect x-y axes in metres, grid, title, and a legend with the band patches."""
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(title)
+    ax.grid(True, lw=0.4, alpha=0.5)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=list(handles) + list(patches), fontsize=8, loc="best", framealpha=0.85)
+
+
 def _path_figure(path: Path, arrays: Mapping[str, np.ndarray], summary: Mapping[str, Any],
                  tag: str) -> Path:
     fig = _new_figure()
@@ -233,13 +244,7 @@ def _path_figure(path: Path, arrays: Mapping[str, np.ndarray], summary: Mapping[
     if len(obj):
         ax.plot(obj[0, 0], obj[0, 1], "o", color="C2", ms=7, label="start", zorder=5)
         ax.plot(obj[-1, 0], obj[-1, 1], "s", color="C3", ms=6, label="end", zorder=5)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title("Fig. 11 — desired path and object path")
-    ax.grid(True, lw=0.4, alpha=0.5)
-    handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=list(handles) + patches, fontsize=8, loc="best", framealpha=0.85)
+    _finish_xy_axes(ax, "Fig. 11 — desired path and object path", patches)
     _tag(fig, tag)
     return _save(fig, path)
 
@@ -362,13 +367,7 @@ def _overlay_path(path: Path, cases) -> Path:
         obj = np.asarray(arrays["q_o"], dtype=float)[:, :2]
         ax.plot(obj[:, 0], obj[:, 1], color=f"C{i}", lw=_overlay_lw(i),
                 label=_case_label(mu, summary), zorder=3)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title("Fig. 18 — object path for three μ_o2")
-    ax.grid(True, lw=0.4, alpha=0.5)
-    handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=list(handles) + patches, fontsize=8, loc="best", framealpha=0.85)
+    _finish_xy_axes(ax, "Fig. 18 — object path for three μ_o2", patches)
     _tag(fig, "scenario 2 (N_ini = 0.5 N)")
     return _save(fig, path)
 

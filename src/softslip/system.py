@@ -75,6 +75,23 @@ def _continued(s: np.ndarray, s_ref: np.ndarray | None, lam: float) -> np.ndarra
     return s
 
 
+def _law_row(law, mode: ContactState, ref, s: np.ndarray, mu: float, lam: float):
+    """Table 1's column for a contact's hypothesis (``ref``: f_bar, or the step's start twist)."""
+    if mode == STATIONARY:
+        return law.stationary()
+    if mode == INCIPIENT:
+        return law.incipient(ref, mu, lam)
+    return law.slippage(_continued(s, ref, lam), mu, lam)
+
+
+def _write_law_rows(A: np.ndarray, row, r0: int, i0: int, f0: int) -> None:
+    """Eq. 7 in rows r0..r0+2: beta_1 X'' (columns i0..) + beta_21 F + beta_22 N (columns f0..)."""
+    for k in range(3):
+        A[r0 + k, i0 + k] = row.beta_1
+        A[r0 + k, f0 + k] = row.beta_21
+        A[r0 + k, f0 + 3] = row.beta_22[k]
+
+
 @dataclass
 class Solution:
     """Everything one solve of Eq. 26 gives at one state.
@@ -256,18 +273,10 @@ class System:
             A[:3, :3] = obj._M3
             A[:4, 3:7] = -np.eye(4)
             b[3] = -obj.weight
-            if mode_g == STATIONARY:
-                row = law_g.stationary()
-            elif mode_g == INCIPIENT:
-                row = law_g.incipient(fbar_g, mu_g, lam_g)
-            else:
-                row = law_g.slippage(_continued(v_o, fbar_g, lam_g), mu_g, lam_g)
-            A[4:7, 0:3] = row.beta_1 * np.eye(3)
-            A[4:7, 3:6] = row.beta_21 * np.eye(3)
-            A[4:7, 6] = row.beta_22
-            regularised = False
+            row = _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g)
+            _write_law_rows(A, row, r0=4, i0=0, f0=3)
             x = np.linalg.solve(A, b)
-            return x, None, lam_g, mu_g, regularised
+            return x, None, lam_g, mu_g, False
 
         terms, d, d_dot, s_c, Gm, lam_c, mu_c = t_pack
         n = self.n
@@ -320,19 +329,8 @@ class System:
             (mode_c, fbar_c, law_c, lam_c, mu_c, s_c, r4, iqs, iFc),
             (mode_g, fbar_g, law_g, lam_g, mu_g, v_o, r5, iqo, iFg),
         ):
-            if mode == STATIONARY:
-                row = law.stationary()
-            elif mode == INCIPIENT:
-                row = law.incipient(fbar, mu, lam)
-            else:
-                row = law.slippage(_continued(s, fbar, lam), mu, lam)
-            r0 = rows.start
-            i0 = iacc.start
-            f0 = iF.start
-            for k in range(3):
-                A[r0 + k, i0 + k] = row.beta_1
-                A[r0 + k, f0 + k] = row.beta_21
-                A[r0 + k, f0 + 3] = row.beta_22[k]
+            row = _law_row(law, mode, fbar, s, mu, lam)
+            _write_law_rows(A, row, r0=rows.start, i0=iacc.start, f0=iF.start)
         if mode_c == STATIONARY and mode_g == STATIONARY:
             coupling = float(np.abs(JT[:n, :3]).max()) if n else 0.0
             singular = coupling <= DECOUPLED_TOL * (1.0 + float(np.abs(J[:3, :n]).max()))
