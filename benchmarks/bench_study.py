@@ -4,11 +4,15 @@
     python benchmarks/bench_study.py --samples 8 --t-end 0.3    # a quick check that it works
 
 A random study of paper-s1 (N_ini uniform in [0.05, 0.3] N, mu_g uniform in [0.05, 0.2]) runs
-three times, side by side in one process: -j 1, -j 2, and --dask local --workers 2. The wall
-times include starting the pool or the cluster (what a user waits for). The tables of the three
-runs are compared (every column but wall_time_s must be equal) so the speed-up is of the same
-work. Prints one JSON object; --json FILE also writes it. The acceptance targets on a 2-core
-machine are -j 2 >= 1.8x and LocalCluster >= 1.7x; measure on an otherwise idle machine.
+on three executors, side by side in one process: -j 1, -j 2, and --dask local --workers 2. With
+``--rounds R`` (default 3) the three run R times each, in a rotated order (round k starts with
+the k-th executor), and each executor's best wall time is kept: the machine is shared, and the
+best of several side-by-side runs is the least disturbed estimate of each. The wall times
+include starting and stopping the pool or the cluster (what a user waits for); the start-up and
+shut-down are also reported on their own (``startup_s``, ``shutdown_s`` of the best run). The
+tables of all runs are compared (every column but wall_time_s must be equal) so the speed-up is
+of the same work. Prints one JSON object; --json FILE also writes it. The acceptance targets on a
+2-core machine are -j 2 >= 1.8x and LocalCluster >= 1.7x; measure on an otherwise idle machine.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ def main() -> int:
     ap.add_argument("--samples", type=int, default=40)
     ap.add_argument("--t-end", type=float, default=2.0, help="duration of each sample [s]")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=3, help="runs of each executor (best kept)")
     ap.add_argument("--no-dask", action="store_true")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
@@ -54,20 +59,33 @@ def main() -> int:
         "python": platform.python_version(),
         "wall_s": {},
     }
-    tables = {}
+    if args.rounds < 1:
+        ap.error(f"--rounds {args.rounds}: must be >= 1")
+    tables = []
+    runs: dict[str, list[dict]] = {name: [] for name, _ in configs}
     with tempfile.TemporaryDirectory() as tmp:
-        for name, kw in configs:
-            t0 = time.perf_counter()
-            res = run_study(defn, Path(tmp) / name, make_executor(**kw), progress=False,
-                            figures=False)
-            out["wall_s"][name] = time.perf_counter() - t0
-            out.setdefault("counts", res.counts)
-            tables[name] = read_table(Path(tmp) / name).drop(columns=list(NOT_REPRODUCIBLE))
-            print(f"{name}: {out['wall_s'][name]:.2f} s", file=sys.stderr)
-    ref = tables["j1"]
-    for t in tables.values():
-        pd.testing.assert_frame_equal(ref, t, check_exact=True)
+        for r in range(args.rounds):
+            for name, kw in configs[r % len(configs):] + configs[: r % len(configs)]:
+                executor = _timed(make_executor(**kw))
+                folder = Path(tmp) / f"{name}-{r}"
+                t0 = time.perf_counter()
+                res = run_study(defn, folder, executor, progress=False, figures=False)
+                wall = time.perf_counter() - t0
+                runs[name].append({"wall_s": wall, "startup_s": executor.startup_s,
+                                   "shutdown_s": executor.shutdown_s})
+                out.setdefault("counts", res.counts)
+                tables.append(read_table(folder).drop(columns=list(NOT_REPRODUCIBLE)))
+                print(f"round {r + 1} {name}: {wall:.2f} s (start-up {executor.startup_s:.2f} s, "
+                      f"shut-down {executor.shutdown_s:.2f} s)", file=sys.stderr)
+    for t in tables[1:]:
+        pd.testing.assert_frame_equal(tables[0], t, check_exact=True)
     out["tables_identical"] = True
+    out["runs"] = runs
+    for name, rs in runs.items():
+        best = min(rs, key=lambda x: x["wall_s"])
+        out["wall_s"][name] = best["wall_s"]
+        out.setdefault("startup_s", {})[name] = best["startup_s"]
+        out.setdefault("shutdown_s", {})[name] = best["shutdown_s"]
     base = out["wall_s"]["j1"]
     out["speedup"] = {k: base / v for k, v in out["wall_s"].items() if k != "j1"}
     out["load_average_after"] = os.getloadavg()
@@ -76,6 +94,32 @@ def main() -> int:
     if args.json:
         args.json.write_text(text)
     return 0
+
+
+def _timed(executor):
+    """The executor, with the seconds its ``__enter__`` and ``__exit__`` take recorded on it."""
+    base = type(executor)
+
+    class Timed(base):
+        startup_s = shutdown_s = 0.0
+
+        def __enter__(self):
+            t0 = time.perf_counter()
+            try:
+                return super().__enter__()
+            finally:
+                self.startup_s = time.perf_counter() - t0
+
+        def __exit__(self, *exc):
+            t0 = time.perf_counter()
+            try:
+                return super().__exit__(*exc)
+            finally:
+                self.shutdown_s = time.perf_counter() - t0
+
+    Timed.__name__ = base.__name__
+    executor.__class__ = Timed
+    return executor
 
 
 if __name__ == "__main__":

@@ -27,12 +27,14 @@ def test_serial_pool_and_local_cluster_give_identical_tables(tmp_path, make):
     assert serial.exit_code == 0 and len(serial.rows) == len(defn) == 4
     _run(defn, tmp_path / "j2", PoolExecutor(2))
     dask = DaskExecutor("local", workers=2, timeout_s=60)
-    pids = []
+    pids, profiling, saturation = [], [], []
 
     class Spy(DaskExecutor):  # record the worker processes to check the teardown
         def __enter__(self):
             super().__enter__()
             pids.extend(self._client.run(os.getpid).values())
+            profiling.extend(self._client.run(_profiler_running).values())
+            saturation.append(self._client.run_on_scheduler(_worker_saturation))
             return self
 
     dask.__class__ = Spy
@@ -41,12 +43,23 @@ def test_serial_pool_and_local_cluster_give_identical_tables(tmp_path, make):
     for other in ("j2", "dask"):
         pd.testing.assert_frame_equal(ref, table(tmp_path / other), check_exact=True)
         assert csv_without_wall(tmp_path / "j1") == csv_without_wall(tmp_path / other)
+    # the local cluster's configuration (executors/dask_cluster.py): no statistical profiler in
+    # the workers, and a scheduler that sends a one-thread worker one sample at a time
+    assert profiling == [False, False] and saturation == [1.0]
     # the LocalCluster's two worker processes are gone after the study
     assert len(set(pids)) == 2 and os.getpid() not in pids
     deadline = time.monotonic() + 30
     while any(_alive(p) for p in pids) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert not any(_alive(p) for p in pids)
+
+
+def _profiler_running(dask_worker) -> bool:
+    return "profile" in dask_worker.periodic_callbacks
+
+
+def _worker_saturation(dask_scheduler) -> float:
+    return dask_scheduler.WORKER_SATURATION
 
 
 def _alive(pid: int) -> bool:

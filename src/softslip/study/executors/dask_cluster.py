@@ -6,6 +6,17 @@ needs the same softslip installed. ``--dask local`` starts a :class:`distributed
 ``--workers`` processes with one thread each and shuts it down when the study ends, Ctrl-C and
 errors included (the cluster and the client are context managers).
 
+The local cluster's workers run with Dask's statistical profiler off
+(``distributed.worker.profile.enabled = False``): a sample is seconds of pure-Python CPU work, and
+the profiler's thread would wake every 10 ms to walk the stack of the worker's compute thread,
+taking the GIL from the simulation it measures. For a remote cluster, start the workers with
+``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False`` in their environment for the same effect
+(docs/studies.md). The local cluster's scheduler hands a worker its next sample only when the worker is free
+(``distributed.scheduler.worker-saturation = 1.0``; Dask's default 1.1 rounds up to two samples
+per one-thread worker, so near the end of a study one worker can hold a queued sample while the
+other is idle); for a remote scheduler, set ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``
+where ``dask scheduler`` starts.
+
 A task whose worker dies is retried by Dask; a sample that kills workers repeatedly comes back as
 ``KilledWorker`` and becomes an ``error`` row. Any other failure of a task (a lost scheduler,
 softslip missing on a worker) stops the study with :class:`WorkerLost` without storing a row, so
@@ -22,6 +33,10 @@ from ..definition import StudyError
 from .base import Executor, WorkerLost
 
 IN_FLIGHT_PER_THREAD = 2
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.scheduler.worker-saturation": 1.0,
+}
 
 
 class DaskExecutor(Executor):
@@ -49,17 +64,20 @@ class DaskExecutor(Executor):
         self._client = None
 
     def __enter__(self) -> DaskExecutor:
+        import dask
         from distributed import Client, LocalCluster
 
         try:
             if self.address == "local":
-                self._cluster = LocalCluster(
-                    n_workers=self.n_local,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=None,
-                    silence_logs=logging.ERROR,
-                )
+                # the scheduler reads it here, the nannies copy it into their workers
+                with dask.config.set(LOCAL_CLUSTER_CONFIG):
+                    self._cluster = LocalCluster(
+                        n_workers=self.n_local,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                        silence_logs=logging.ERROR,
+                    )
                 self._client = Client(self._cluster, timeout=self.timeout_s)
             else:
                 self._client = Client(self.address, timeout=self.timeout_s)
