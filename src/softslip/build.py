@@ -69,6 +69,17 @@ def _scaled_object(obj: PlanarObject, scale: float) -> PlanarObject:
     return PlanarObject(model=model, a=obj.a, b=obj.b, W=obj.W, urdf_path=obj.urdf_path)
 
 
+def _make_law(P: dict, where: str, src: str):
+    """The friction law of a contact from ``[where] law`` and its ``[where.<law>]`` table."""
+    from .contact import make_law
+
+    name = P[where].get("law", "ellipsoid")
+    try:
+        return make_law(name, P.get(f"{where}.{name}"), where, mu=P[where]["mu"])
+    except ParameterError as exc:
+        raise ScenarioError(f"{src}: [{where}.{name}] {exc}") from exc
+
+
 def build(scenario: Scenario) -> Setup:
     """Build the system, controller and start state of a scenario.
 
@@ -123,8 +134,11 @@ def build(scenario: Scenario) -> Setup:
         obj = _scaled_object(obj, pl["object_mass_scale"])
 
     regions = [FrictionRegion(r["y_min"], r["y_max"], r["mu"]) for r in P["ground"]["regions"]]
-    ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions)
-    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c)
+    ground = Contact(
+        "ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions,
+        law=_make_law(P, "ground", src),
+    )
+    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c, law=_make_law(P, "tip", src))
     system = System(
         obj,
         ground,

@@ -147,6 +147,8 @@ def _run_setup(
     arrays = result.arrays
     # a contact at zero velocity has zero slip by its constraint; drop the round-off residual
     stuck_c = arrays["state_c"] == 0
+    if not setup.system.tip.law.hybrid:  # a LuGre tip is never held at zero slip (s2-15l)
+        stuck_c = np.zeros_like(stuck_c)
     residual = float(np.abs(arrays["delta_s"][stuck_c]).max()) if stuck_c.any() else 0.0
     arrays["delta_s"][stuck_c] = 0.0
     metrics = (

@@ -270,6 +270,63 @@ SCHEMA: dict[str, dict[str, tuple]] = {
 }
 # sections that a scenario may leave out (the others are required)
 OPTIONAL_SECTIONS = ("plant", "study", "object", "mujoco")
+
+# --- friction laws (LAWS_CONTRACT item 5; s2-15l). `[tip] law` / `[ground] law` pick the law
+# (the generic key is s2-15p's; this minimal version stands until the merge), and the LuGre
+# parameters live in the sub-tables [tip.lugre] / [ground.lugre] (softslip.contact.lugre). A
+# TOML sub-table [tip.lugre] is validated as the section "tip.lugre" (_lift_law_tables), so its
+# errors name "[tip.lugre] key" and `--set tip.lugre.sigma0=...` works like any other key.
+LAWS = ("ellipsoid", "lugre")
+for _where in ("tip", "ground"):
+    SCHEMA[_where]["law"] = (
+        _one_of(*LAWS), "'ellipsoid' or 'lugre' (the contact's friction law)", "ellipsoid"
+    )
+    SCHEMA[f"{_where}.lugre"] = {
+        "sigma0": (_pos, _POS + " [1/m] (bristle stiffness per unit normal force)", 1.0e4),
+        "sigma1": (_nonneg, _NONNEG + " [s/m] (bristle damping per unit normal force)", 60.0),
+        "sigma2": (_nonneg, _NONNEG + " [s/m] (viscous friction per unit normal force)", 0.0),
+        "mu_s": (_nonneg, _NONNEG + ", >= mu (static coefficient; default: mu, no Stribeck drop)",
+                 None),
+        "v_s": (_pos, _POS + " [m/s] (Stribeck speed, on |s'|_lambda)", 1.0e-3),
+        "alpha": (_pos, _POS + " (Stribeck exponent; 2 in the reference)", 2.0),
+        "passive_damping": (_bool, "true or false (sigma1 attenuated to stay passive)", True),
+    }
+OPTIONAL_SECTIONS = OPTIONAL_SECTIONS + ("tip.lugre", "ground.lugre")
+
+
+def _lift_law_tables(raw: Mapping[str, Any], source: str) -> dict:
+    """Move a nested ``[tip.lugre]`` table (raw["tip"]["lugre"]) to the section "tip.lugre";
+    a contact with ``law = "lugre"`` and no sub-table gets one of defaults."""
+    raw = dict(raw)
+    for where in ("tip", "ground"):
+        table = raw.get(where)
+        if not isinstance(table, dict):
+            continue
+        if "lugre" in table:
+            if f"{where}.lugre" in raw:
+                raise ScenarioError(f"{source}: [{where}.lugre] is given twice")
+            table = dict(table)
+            raw[f"{where}.lugre"] = table.pop("lugre")
+            raw[where] = table
+        if table.get("law") == "lugre" and raw.get(f"{where}.lugre") is None:
+            raw[f"{where}.lugre"] = {}
+    return raw
+
+
+def _check_law_tables(p: dict, source: str) -> None:
+    """A law sub-table needs its law; LuGre's mu_s is at least the contact's mu."""
+    for where in ("tip", "ground"):
+        sub = p.get(f"{where}.lugre")
+        if sub is None:
+            continue
+        if p[where]["law"] != "lugre":
+            raise ScenarioError(
+                f"{source}: [{where}.lugre] is given but [{where}] law = {p[where]['law']!r}; "
+                f"set [{where}] law = 'lugre' or remove the table"
+            )
+        mu = p[where]["mu"]
+        if sub["mu_s"] is not None and (sub["mu_s"] < mu or (mu == 0 and sub["mu_s"] != 0)):
+            raise _err(source, f"{where}.lugre", "mu_s", sub["mu_s"], f">= [{where}] mu = {mu!r}")
 # JSON Schema of the checks written inline in SCHEMA
 SCHEMA["finger"]["actuated"][0].json_schema = {
     "type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1
@@ -353,6 +410,7 @@ def _err(source: str, section: str, key: str, value: Any, valid: str) -> Scenari
 
 def validate(raw: Mapping[str, Any], source: str) -> Scenario:
     """Check every key of a parsed scenario; fill defaults; return a Scenario."""
+    raw = _lift_law_tables(raw, source)
     params: dict[str, Any] = {}
     for key in raw:
         if key not in SCHEMA[""] and key not in SCHEMA:
@@ -453,6 +511,7 @@ def _cross_checks(p: dict, source: str) -> None:
                            "noise is an option of kind = 'robust')")
     if p["tip"]["gamma"] >= 1:
         raise _err(source, "tip", "gamma", p["tip"]["gamma"], "< 1 (power law r = c N^gamma)")
+    _check_law_tables(p, source)
 
 
 # ---------------------------------------------------------------------------- loading

@@ -72,6 +72,24 @@ MAX_SUBSTEPS = 400
 MIN_SUBSTEP = 1.0 / 256.0
 RESOLVED_COS2 = 0.81
 R_BOTTOM_OUT = 0.99  # contact radius / R beyond which the hemisphere is flattened
+LAW_RESOLVE_AH = 1.0  # law states: largest |a(t+h) - a(t)| h of an accepted step (_law_unresolved)
+
+
+def _phi(z: float, k: int) -> float:
+    """phi_k(z) = sum_j z^j / (j + k)! (phi_1 = (e^z - 1) / z, ...), for the ETD-RK4 stages."""
+    if abs(z) < 0.5:
+        term = 1.0 / math.factorial(k)
+        total = term
+        for j in range(1, 20):
+            term *= z / (j + k)
+            total += term
+        return total
+    ez = math.exp(z)
+    if k == 1:
+        return (ez - 1.0) / z
+    if k == 2:
+        return (ez - 1.0 - z) / (z * z)
+    return (ez - 1.0 - z - 0.5 * z * z) / (z * z * z)
 
 
 @dataclass
@@ -80,6 +98,8 @@ class InitialState:
 
     Attributes: q_r [rad] (n,), v_r [rad/s], q_o [m, m, rad] (3,), v_o (3,),
     stuck: (tip, ground).
+    law_states: (tip, ground) start values of the internal states of laws with state
+    (FrictionLaw.n_states > 0); None: the law's ``initial_state`` for the start twist.
     """
 
     q_r: np.ndarray
@@ -87,6 +107,7 @@ class InitialState:
     q_o: np.ndarray
     v_o: np.ndarray
     stuck: tuple[bool, bool] = (True, True)
+    law_states: tuple = (None, None)
 
 
 @dataclass
@@ -204,6 +225,16 @@ class Simulator:
             slice(2 * n + 6, 2 * n + 10),
         )
         self.size = 2 * n + 10
+        # --- laws with internal state (LAWS_CONTRACT item 3): their states follow the energy
+        # integrals, tip first; slices (or None) per contact, and which contacts are hybrid
+        self._zsl: list = [None, None]
+        laws = (system.tip.law if system.tip is not None else None, system.ground.law)
+        for i, law in enumerate(laws):
+            if law is not None and law.n_states:
+                self._zsl[i] = slice(self.size, self.size + law.n_states)
+                self.size += law.n_states
+        self._laws = laws
+        self._hyb = tuple(law is None or law.hybrid for law in laws)
         self._terms_key: tuple | None = None
         self._terms_count = -1
         self._k1: tuple | None = None
@@ -232,17 +263,24 @@ class Simulator:
             kin = sys.tip_kinematics(terms, v_r, q_o, v_o)
             out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (kin[0], kin[2]))
             sol, modes, fbars = sys.solve(
-                q_r, v_r, q_o, v_o, out.tau0, out.K, stuck, frozen, terms, kin
+                q_r, v_r, q_o, v_o, out.tau0, out.K, stuck, frozen, terms, kin, self._zs(y)
             )
         else:
             out = None
-            sol, modes, fbars = sys.solve(None, None, q_o, v_o, None, None, stuck, frozen)
+            sol, modes, fbars = sys.solve(
+                None, None, q_o, v_o, None, None, stuck, frozen, law_states=self._zs(y)
+            )
         if frozen is None and isinstance(stuck, list):
             # Table 1 may find a contact of exactly zero twist stationary: keep the flags in step
             for i in (0, 1):
                 if modes[i] == STATIONARY and (i == 1 or self.n):
                     stuck[i] = True
         return sol, modes, fbars, out
+
+    def _zs(self, y):
+        """(tip, ground) internal law states in y (None for a hybrid law)."""
+        a, b = self._zsl
+        return (y[a] if a is not None else None, y[b] if b is not None else None)
 
     def _terms_at(self, q_r: np.ndarray, v_r: np.ndarray) -> FingerTerms:
         """The plant's finger terms at (q_r, v_r), with d, d' from the contact constraint.
@@ -349,6 +387,11 @@ class Simulator:
             )
         else:
             yd[s_e] = (0.0, 0.0, p_g, 0.0)
+        zc, zg = self._zsl
+        if zc is not None:
+            yd[zc] = self._laws[0].rate(y[zc], sol.s_c, sol.mu_c, sol.lam_c)
+        if zg is not None:
+            yd[zg] = self._laws[1].rate(y[zg], sol.s_g, sol.mu_g, sol.lam_g)
         return yd
 
     def _remember_start(self, t, y, sol, modes, fbars) -> None:
@@ -378,12 +421,91 @@ class Simulator:
             return k1[4]
         return self._deriv(t, y, stuck, frozen)
 
+    def _decays(self, y, frozen):
+        """The stiff relaxation rates a >= 0 of the law states at y (FrictionLaw.decay_rate)."""
+        sys = self.system
+        s = self._slips(y)
+        out = []
+        for i, sl in enumerate(self._zsl):
+            if sl is None:
+                continue
+            if i == 0:
+                a = self._laws[0].decay_rate(y[sl], s[0], sys.tip.mu, s[2])
+            else:
+                mu_g = frozen[2] if frozen is not None and len(frozen) > 2 else None
+                mu_g = mu_g if mu_g is not None else sys.ground.mu_at(y[self._sl[2]][1])
+                a = self._laws[1].decay_rate(y[sl], s[1], mu_g, s[3])
+            out.append((sl, a))
+        return out
+
     def _rk4(self, t, y, h, stuck, frozen):
+        if self._zsl[0] is not None or self._zsl[1] is not None:
+            return self._etd_rk4(t, y, h, stuck, frozen)
         k1 = self._first_stage(t, y, stuck, frozen)
         k2 = self._deriv(t + 0.5 * h, y + 0.5 * h * k1, stuck, frozen)
         k3 = self._deriv(t + 0.5 * h, y + 0.5 * h * k2, stuck, frozen)
         k4 = self._deriv(t + h, y + h * k3, stuck, frozen)
         return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    def _etd_rk4(self, t, y, h, stuck, frozen):
+        """RK4 for the mechanical state, ETD-RK4 (Cox and Matthews 2002) for the law states.
+
+        A law state obeys ``z' = r(z, y)``, stiff through its relaxation ``-a z`` (LuGre:
+        a = sigma0 |s'| / g, up to ~1e6 1/s while sliding). With ``a0`` frozen at the step start
+        and ``F = r + a0 z`` the rest, the stages are ``z_a = e z + (h/2) phi1 F(z)``,
+        ``z_b = e z + (h/2) phi1 F(z_a)``, ``z_c = e z_a + (h/2) phi1 (2 F(z_b) - F(z))`` at the
+        mechanical RK4 stages' times, and
+        ``z_1 = E z + h [(phi1 - 3 phi2 + 4 phi3) F + 2 (phi2 - 2 phi3)(F_a + F_b)
+        + (4 phi3 - phi2) F_c]`` (phi_k of -a0 h; e, phi1 at -a0 h / 2). Exact for a constant
+        rate and twist (steady sliding, a fixed bristle target), L-stable in a0, and classical
+        RK4 for a0 = 0. The remaining stiffness (a changing within the step) is controlled by
+        step halving (_law_unresolved).
+        """
+        dec = self._decays(y, frozen)
+        k1 = self._first_stage(t, y, stuck, frozen)
+        coef = []
+        for sl, a in dec:
+            c = -a * h
+            e2 = math.exp(0.5 * c)
+            p1h = _phi(0.5 * c, 1)
+            p1, p2, p3 = _phi(c, 1), _phi(c, 2), _phi(c, 3)
+            coef.append((sl, a, e2, e2 * e2, p1h, p1 - 3 * p2 + 4 * p3, p2 - 2 * p3, 4 * p3 - p2))
+        y2 = y + 0.5 * h * k1
+        for sl, a, e2, _, p1h, *_ in coef:
+            y2[sl] = e2 * y[sl] + 0.5 * h * p1h * (k1[sl] + a * y[sl])
+        k2 = self._deriv(t + 0.5 * h, y2, stuck, frozen)
+        y3 = y + 0.5 * h * k2
+        for sl, a, e2, _, p1h, *_ in coef:
+            y3[sl] = e2 * y[sl] + 0.5 * h * p1h * (k2[sl] + a * y2[sl])
+        k3 = self._deriv(t + 0.5 * h, y3, stuck, frozen)
+        y4 = y + h * k3
+        for sl, a, e2, _, p1h, *_ in coef:
+            F1 = k1[sl] + a * y[sl]
+            F3 = k3[sl] + a * y3[sl]
+            y4[sl] = e2 * y2[sl] + 0.5 * h * p1h * (2.0 * F3 - F1)
+        k4 = self._deriv(t + h, y4, stuck, frozen)
+        out = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        for sl, a, _, E, _, f1, f2, f3 in coef:
+            F1 = k1[sl] + a * y[sl]
+            F2 = k2[sl] + a * y2[sl]
+            F3 = k3[sl] + a * y3[sl]
+            F4 = k4[sl] + a * y4[sl]
+            out[sl] = E * y[sl] + h * (f1 * F1 + 2.0 * f2 * (F2 + F3) + f3 * F4)
+        return out
+
+    def _law_unresolved(self, y0, y1, h, frozen) -> bool:
+        """Whether a law state's relaxation rate changed too much over a trial step.
+
+        ETD-RK4 treats the rate a0 of the step start exactly; the change ``|a(y1) - a0| h`` is
+        integrated explicitly and must stay below LAW_RESOLVE_AH (1: well inside RK4's
+        stability interval) for the step to be accepted; otherwise it is halved.
+        """
+        if self._zsl[0] is None and self._zsl[1] is None:
+            return False
+        for (_, a0), (_, a1) in zip(self._decays(y0, frozen), self._decays(y1, frozen)):
+            if abs(a1 - a0) * h > LAW_RESOLVE_AH:
+                return True
+        return False
 
     # ------------------------------------------------------------------ kinematics helpers
     def _slips(self, y):
@@ -524,8 +646,9 @@ class Simulator:
         y[s_vr] = x0.v_r if n else 0.0
         y[s_qo] = x0.q_o
         y[s_vo] = x0.v_o
-        stuck = [bool(x0.stuck[0]) and n > 0, bool(x0.stuck[1])]
+        stuck = [bool(x0.stuck[0]) and n > 0 and self._hyb[0], bool(x0.stuck[1]) and self._hyb[1]]
         self._project(y, stuck)
+        self._init_law_states(y, x0)
 
         N = n_steps + 1
         rec = {
@@ -539,6 +662,9 @@ class Simulator:
             "energy": np.zeros((N, 5)),
             "p_tip": np.zeros((N, 3)),
         }
+        for name, sl in zip(("z_c", "z_g"), self._zsl):  # internal law states (if any)
+            if sl is not None:
+                rec[name] = np.zeros((N, sl.stop - sl.start))
         c = _Counters()
         self._cache = None
         self._terms_key = None
@@ -611,6 +737,27 @@ class Simulator:
             arrays, status, max(m - 1, 0), c.n_events, c.n_reg, wall, dt, t_end, extra
         )
 
+    def _init_law_states(self, y, x0: InitialState) -> None:
+        """Start values of the law states: x0.law_states, else each law's initial_state."""
+        given = tuple(x0.law_states) if x0.law_states is not None else (None, None)
+        if any(sl is not None for sl in self._zsl):
+            s = self._slips(y)
+        for i, sl in enumerate(self._zsl):
+            if sl is None:
+                continue
+            law = self._laws[i]
+            if i < len(given) and given[i] is not None:
+                z = np.asarray(given[i], dtype=float)
+                if z.shape != (law.n_states,) or not np.all(np.isfinite(z)):
+                    raise ParameterError(
+                        f"InitialState.law_states[{i}] must be {law.n_states} finite numbers, got {z!r}"
+                    )
+            elif i == 0:
+                z = law.initial_state(s[0], self.system.tip.mu, s[2])
+            else:
+                z = law.initial_state(s[1], self.system.ground.mu_at(y[self._sl[2]][1]), s[3])
+            y[sl] = z
+
     # ------------------------------------------------------------------ one grid step
     def _grid_step(self, t, dt, y, stuck, modes, fbars, c: _Counters) -> np.ndarray:
         """Integrate [t_k, t_k + dt] from y; returns y(t_k+1). ``stuck`` is updated in place.
@@ -634,6 +781,10 @@ class Simulator:
             y1 = self._rk4(t_loc, y, h, tuple(stuck), frozen)
             s1 = self._slips(y1)
             bad = self._under_resolved(modes, s0, s1)
+            if not fine and self._law_unresolved(y, y1, h, frozen):
+                h_try = 0.5 * h  # a law state's relaxation rate changed too fast (ETD-RK4)
+                c.n_substeps += 1
+                continue
             event = None
             if not bad or fine:
                 event = self._find_event(t_loc, y, h, stuck, modes, frozen, s0, s1)
@@ -734,8 +885,13 @@ class Simulator:
         rec["F_g"][k] = sol.F_g
         rec["B_g"][k] = sol.B_g
         rec["state_g"][k] = int(sol.state_g)
+        if not self._hyb[1]:  # a law with internal state records its own observed state
+            rec["state_g"][k] = int(self._laws[1].observed_state(sol.s_g, sol.lam_g, sol.state_g))
         rec["energy"][k, :4] = y[s_e]
         rec["energy"][k, 4] = impulse_loss
+        for name, sl in zip(("z_c", "z_g"), self._zsl):
+            if sl is not None:
+                rec[name][k] = y[sl]
         if n:
             rec["q"][k, :n] = y[s_qr]
             rec["q"][k, n] = sol.d
@@ -748,6 +904,8 @@ class Simulator:
             rec["lam_c"][k] = sol.lam_c
             rec["delta_s"][k] = math.sqrt(s[0] ** 2 + s[1] ** 2 + (sol.lam_c * s[2]) ** 2)
             rec["state_c"][k] = int(sol.state_c)
+            if not self._hyb[0]:
+                rec["state_c"][k] = int(self._laws[0].observed_state(s, sol.lam_c, sol.state_c))
             rec["B_c"][k] = sol.B_c
             rec["x_des"][k] = out.x_des
             rec["N_des"][k] = out.N_des
@@ -768,7 +926,7 @@ class Simulator:
         """
         bad = []
         for i in (0, 1):
-            if modes[i] != SLIPPAGE or s0[i] is None:
+            if modes[i] != SLIPPAGE or s0[i] is None or not self._hyb[i]:
                 continue
             lam = s0[2 + i]
             a0, a1 = s0[i], s1[i]
@@ -850,7 +1008,7 @@ class Simulator:
         """Earliest slip-to-stick event in (0, h]: (tau, y(tau), contacts) or None."""
         cands = []
         for i in (0, 1):
-            if modes[i] != SLIPPAGE or s0[i] is None:
+            if modes[i] != SLIPPAGE or s0[i] is None or not self._hyb[i]:
                 continue
             a0, a1 = s0[i], s1[i]
             lam = s0[2 + i]

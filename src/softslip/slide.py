@@ -64,6 +64,21 @@ class SlideResult:
     stop_time_bound: float = math.nan
 
 
+STOP_FRACTION = 1e-3
+
+
+def _speed_stop_time(t: np.ndarray, v: np.ndarray, lam: float) -> float:
+    """First time [s] the speed |v|_lambda falls to STOP_FRACTION of its start (NaN: never)."""
+    speed = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2 + (lam * v[:, 2]) ** 2)
+    level = STOP_FRACTION * speed[0]
+    below = np.flatnonzero(speed <= level)
+    if below.size == 0 or below[0] == 0:
+        return float("nan")
+    k = int(below[0])
+    s0, s1 = speed[k - 1], speed[k]
+    return float(t[k - 1] + (t[k] - t[k - 1]) * (s0 - level) / (s0 - s1))
+
+
 def stop_time_bound(twist: Sequence[float], mu: float, obj: PlanarObject, lam: float) -> float:
     """Upper bound [s] on the time an ellipsoidal-law body with ``twist`` takes to stop.
 
@@ -92,6 +107,8 @@ def slide_and_spin(
     pose: Sequence[float] = (0.0, 0.0, 0.0),
     engine: str = "softslip",
     ground: str = "single",
+    push: Sequence[float] | None = None,
+    law_state: Sequence[float] | None = None,
 ) -> SlideResult:
     """Slide a planar body with initial twist (v_x [m/s], v_y [m/s], omega [rad/s]).
 
@@ -111,12 +128,25 @@ def slide_and_spin(
         engine: "softslip" (default) or "mujoco": the same box in MuJoCo
             (softslip.mujoco.slide_and_spin_mujoco, needs the mujoco extra; ``run`` is then None).
         ground: MuJoCo's ground contact, "single" or "native" (engine="mujoco" only).
+        push: a constant external wrench (F_x [N], F_y [N], M_z [N m]) on the body at its COM
+            (pre-sliding and break-away tests); needs ``t_end``. None: no push.
+        law_state: start value of the law's internal state (a law with ``n_states`` > 0, e.g.
+            LuGre's bristle deflection [m, m, m^2]); None: the law's ``initial_state`` (LuGre:
+            steady sliding at ``twist``, relaxed at rest).
+
+    Stop time of a law without Table-1 switching (``law.hybrid`` False, e.g. LuGre): such a law
+    has no stick event; the body is taken to have stopped at the first time its speed
+    ``|v|_lambda`` falls to STOP_FRACTION (1e-3) of its initial value (linear interpolation
+    between grid points; that speed is lost in 1e-3 of the stop time at the Coulomb
+    deceleration).
 
     Raises:
         ParameterError: bad twist, mu, lam, dt or t_end; or mu = 0 with a moving body and no
             ``t_end`` (a frictionless body never stops).
     """
     if engine == "mujoco":
+        if push is not None or law_state is not None:
+            raise ParameterError("engine='mujoco' takes no push or law_state")
         if law is not None:
             raise ParameterError("engine='mujoco' has its own friction (elliptic cone); law must be None")
         from .mujoco.slide import slide_and_spin_mujoco
@@ -136,10 +166,16 @@ def slide_and_spin(
     if twist.shape != (3,) or not np.all(np.isfinite(twist)):
         raise ParameterError(f"twist must be 3 finite numbers (v_x, v_y, omega), got {twist!r}")
     obj = obj if obj is not None else load_object(model_path("box.urdf"))
+    if push is not None:
+        push = tuple(float(x) for x in push)
+        if len(push) != 3 or not all(math.isfinite(x) for x in push):
+            raise ParameterError(f"push must be 3 finite numbers (F_x, F_y, M_z), got {push!r}")
+        if t_end is None:
+            raise ParameterError("a pushed body need not stop: give t_end [s] with push")
     contact = Contact(
         "ground", mu=mu, lam=lam if lam is not None else obj.lambda_g, law=law or EllipsoidLaw()
     )
-    sim = Simulator(System(obj, contact))
+    sim = Simulator(System(obj, contact, push=push))
     moving = bool(np.any(twist != 0.0))
     bound = stop_time_bound(twist, contact.mu, obj, contact.lam)
     if t_end is None:
@@ -151,7 +187,10 @@ def slide_and_spin(
             raise ParameterError(f"dt must be a finite number > 0 s, got {dt!r}")
         factor = 1.0 if isinstance(contact.law, EllipsoidLaw) else 2.0
         t_end = max(factor * bound * 1.01 + 2.0 * dt, 2.0 * dt)
-    x0 = InitialState(None, None, np.asarray(pose, float), twist, stuck=(False, not moving))
+    x0 = InitialState(
+        None, None, np.asarray(pose, float), twist, stuck=(False, not moving),
+        law_states=(None, law_state),
+    )
     run = sim.run(x0, dt, t_end)
     a = run.arrays
     stop_time = float("nan")
@@ -159,8 +198,10 @@ def slide_and_spin(
         stop_time = float(run.extra["events"][0][0])
     elif not moving:
         stop_time = 0.0
+    elif not contact.law.hybrid:
+        stop_time = _speed_stop_time(a["t"], a["v_o"], contact.lam)
     stopped = not math.isnan(stop_time)
-    if not stopped:
+    if not stopped and push is None:  # (a pushed body need not stop)
         warnings.warn(
             f"slide_and_spin: the body has not stopped by t_end = {t_end:g} s (run status "
             f"{run.status!r}); stop_time is NaN. With the ellipsoidal law it stops by "

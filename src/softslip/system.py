@@ -77,8 +77,14 @@ def _continued(s: np.ndarray, s_ref: np.ndarray | None, lam: float) -> np.ndarra
     return s
 
 
-def _law_row(law, mode: ContactState, ref, s: np.ndarray, mu: float, lam: float):
-    """Table 1's column for a contact's hypothesis (``ref``: f_bar, or the step's start twist)."""
+def _law_row(law, mode: ContactState, ref, s: np.ndarray, mu: float, lam: float, z=None):
+    """Table 1's column for a contact's hypothesis (``ref``: f_bar, or the step's start twist).
+
+    A law with internal state (``law.hybrid`` False, LAWS_CONTRACT item 3) always prescribes its
+    wrench from its state ``z`` (FrictionLaw.state_row).
+    """
+    if not law.hybrid:
+        return law.state_row(z, s, mu, lam)
     if mode == STATIONARY:
         return law.stationary()
     if mode == INCIPIENT:
@@ -146,6 +152,8 @@ class System:
         incipient_rule: "max-dissipation" (default: the incipient wrench opposes the slip
             acceleration it produces, see _max_dissipation) or "paper" (Table 1 column 3: along
             the stationary wrench f_bar; the paper's scenarios use it).
+        push: a constant external wrench (F_x [N], F_y [N], M_z [N m]) on the object at its
+            COM, in the world frame (e.g. a pre-sliding or break-away test); None: none.
     """
 
     obj: PlanarObject
@@ -154,6 +162,7 @@ class System:
     tip: Contact | None = None
     slip_kinematics: str = "consistent"
     incipient_rule: str = "max-dissipation"
+    push: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.incipient_rule not in INCIPIENT_RULES:
@@ -277,6 +286,8 @@ class System:
             A[:3, :3] = obj._M3
             A[:4, 3:7] = -np.eye(4)
             b[3] = -obj.weight
+            if self.push is not None:
+                b[:3] = self.push
             return
         n = self.n
         o = n + 1
@@ -284,9 +295,13 @@ class System:
         A[o, n + 7] = A[o + 1, n + 8] = A[o + 2, n + 9] = A[o + 3, n + 10] = 1.0
         A[o : o + 4, n + 11 : n + 15] = -np.eye(4)
         b[o + 3] = -obj.weight
+        if self.push is not None:
+            b[o : o + 3] = self.push
         A[n + 5 : n + 8, n + 1 : n + 4] = -np.eye(3)
 
-    def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_g=None):
+    def _assemble_and_solve(
+        self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_g=None, zs=(None, None)
+    ):
         """Build Eq. 26 for given contact hypotheses and solve it (mu_g: frozen ground mu).
 
         Only the state-dependent entries are written (see _init_pattern). ``self.n_solves``
@@ -303,7 +318,7 @@ class System:
         fbar_c, fbar_g = fbars
         if self.finger is None:
             # object alone: unknowns [q_o'' (3), F_g (4)]; rows object (4), ground law (3)
-            row = _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g)
+            row = _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g, zs[1])
             _write_law_rows(A, row, r0=4, i0=0, f0=3)
             x = _solve(A, b)
             return x, None, lam_g, mu_g, False
@@ -334,8 +349,9 @@ class System:
             b[c0] += (v_o[1] - pc_dot[1]) * v_o[2]
             b[c0 + 1] += (pc_dot[0] - v_o[0]) * v_o[2]
         # 4. tip law (Eq. 12.4), 5. ground law (Eq. 12.5): Table 1
-        _write_law_rows(A, _law_row(self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c), n + 9, n + 1, n + 7)
-        _write_law_rows(A, _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g), n + 12, n + 4, n + 11)
+        row_c = _law_row(self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c, zs[0])
+        _write_law_rows(A, row_c, n + 9, n + 1, n + 7)
+        _write_law_rows(A, _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g, zs[1]), n + 12, n + 4, n + 11)
         regularised = False
         if mode_c == STATIONARY and mode_g == STATIONARY:
             coupling = float(np.abs(JT[:n, :3]).max()) if n else 0.0
@@ -374,6 +390,7 @@ class System:
         frozen: tuple | None = None,
         terms: FingerTerms | None = None,
         kin: tuple | None = None,
+        law_states: tuple = (None, None),
     ) -> tuple[Solution, tuple, tuple]:
         """Run the Table-1 procedure (or reuse frozen hypotheses) and solve Eq. 26.
 
@@ -384,6 +401,8 @@ class System:
                 (a crossing of an Eq. 28 band edge is an event of the integrator).
             terms: the finger terms at (q_r, v_r) if already computed (see finger_terms).
             kin: (s_c, G, lambda_c) of these terms if already computed (see tip_kinematics).
+            law_states: (tip, ground) internal states of laws with state (``hybrid`` False);
+                None for a hybrid law.
 
         Returns:
             (solution, modes, fbars).
@@ -406,7 +425,7 @@ class System:
 
         def run(modes, fbars):
             return self._assemble_and_solve(
-                q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_frozen
+                q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_frozen, law_states
             )
 
         def split(x):
@@ -433,6 +452,11 @@ class System:
             modes = [STATIONARY if zero_c else SLIPPAGE, STATIONARY if zero_g else SLIPPAGE]
             if not has_tip:
                 modes[0] = SLIPPAGE
+            # a law with internal state always prescribes its wrench (no Table-1 switching)
+            if has_tip and not self.tip.law.hybrid:
+                modes[0] = SLIPPAGE
+            if not self.ground.law.hybrid:
+                modes[1] = SLIPPAGE
             fbars = [None, None]
             reg_any = False
             consistent = False

@@ -39,7 +39,49 @@ class Table1Row:
 
 
 class FrictionLaw(ABC):
-    """A planar friction law on a limit surface of shape ``lam`` [m] (Eq. 3)."""
+    """A planar friction law on a limit surface of shape ``lam`` [m] (Eq. 3).
+
+    Laws with internal state (LAWS_CONTRACT item 3; e.g. the planar LuGre law,
+    softslip.contact.lugre) set ``n_states`` > 0 and ``hybrid = False`` and implement
+    :meth:`rate`, :meth:`decay_rate`, :meth:`state_row` (and :meth:`initial_state`). Then:
+
+    * the simulator appends the law's ``n_states`` states to its state vector (after the energy
+      integrals: tip first, then ground) and integrates them with the rest, with ``rate`` as
+      their derivative. ``decay_rate`` is the stiff linear part ``a`` of ``z' = r(z) ~ -a z``:
+      the simulator treats it exactly (exponential time differencing, ETD-RK4 of Cox and
+      Matthews, with ``a`` frozen at the step start; softslip.simulator);
+    * the system writes the contact's rows from :meth:`state_row` (always a prescribed wrench,
+      beta_1 = 0, beta_21 = 1, beta_22 from the state and the sliding twist) and never runs
+      Table 1's stationary/incipient switching for it; no slip-to-stick events are located;
+    * the records show :meth:`observed_state` of the contact.
+
+    A hybrid law (the default, ``n_states = 0``) never has these methods called.
+    """
+
+    #: internal states per contact (e.g. 3 bristle deflections for LuGre)
+    n_states: int = 0
+    #: True: Table-1 switching (stationary / incipient / slippage); False: prescribed wrench
+    hybrid: bool = True
+
+    def initial_state(self, s_dot: np.ndarray, mu: float, lam: float) -> np.ndarray:
+        """The internal state at the start of a run, given the contact's sliding twist."""
+        return np.zeros(self.n_states)
+
+    def rate(self, z: np.ndarray, s_dot: np.ndarray, mu: float, lam: float) -> np.ndarray:
+        """dz/dt of the internal state at sliding twist s_dot."""
+        return np.zeros(self.n_states)
+
+    def decay_rate(self, z: np.ndarray, s_dot: np.ndarray, mu: float, lam: float) -> float:
+        """The stiff relaxation rate a >= 0 [1/s] of the internal state (exact in the integrator)."""
+        return 0.0
+
+    def state_row(self, z: np.ndarray, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
+        """The contact's Eq. 7 row from its internal state (non-hybrid laws only)."""
+        raise NotImplementedError(f"{type(self).__name__} has no internal state (hybrid law)")
+
+    def observed_state(self, s_dot: np.ndarray, lam: float, state: ContactState) -> ContactState:
+        """The state written to the records (default: the Table-1 state itself)."""
+        return state
 
     @abstractmethod
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:

@@ -1,0 +1,186 @@
+"""The planar LuGre law (softslip.contact.lugre): physical facts of the bristle model.
+
+Each test runs the law through the simulator (slide_and_spin: the box alone on the ground,
+ETD-RK4 for the bristle state) or, for the steady-state map, integrates the bristle ODE with an
+independent stiff solver (scipy's Radau).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from softslip.contact import EllipsoidLaw, LuGreLaw, make_law
+from softslip.errors import ParameterError
+from softslip.models import model_path
+from softslip.planar_object import load_object
+from softslip.slide import _speed_stop_time, slide_and_spin
+
+MU = 0.1
+
+
+@pytest.fixture(scope="module")
+def box():
+    return load_object(model_path("box.urdf"))
+
+
+def _critical_sigma1(sigma0: float, box) -> float:
+    """sigma1 [s/m] that damps the box's translational bristle mode critically."""
+    return 2.0 * math.sqrt(sigma0 * box.mass / box.weight)
+
+
+@pytest.mark.parametrize(
+    "twist", [(0.2, 0.0, 0.0), (0.0, 0.0, 3.0), (0.1, -0.05, 2.0), (2e-3, 0.0, 0.0)]
+)
+def test_steady_sliding_is_the_limit_surface(twist, box):
+    """Constant twist, bristle from rest to steady state (Radau): the wrench is the ellipsoid's
+    Eq. 5 with mu -> g(|s'|_lambda) (the Stribeck curve), within 1 %."""
+    law = LuGreLaw(sigma0=1e4, sigma1=50.0, mu_s_ratio=1.3, v_s=1e-3)
+    lam, N = box.lambda_g, box.weight
+    s = np.array(twist)
+    sol = solve_ivp(
+        lambda t, z: law.rate(z, s, MU, lam), (0.0, 2.0), np.zeros(3), method="Radau",
+        rtol=1e-10, atol=1e-14,
+    )
+    z = sol.y[:, -1]
+    f = -N * law.state_row(z, s, MU, lam).beta_22
+    speed = math.sqrt(s[0] ** 2 + s[1] ** 2 + (lam * s[2]) ** 2)
+    g = MU * (1.0 + 0.3 * math.exp(-((speed / 1e-3) ** 2)))
+    ref = EllipsoidLaw().wrench(s, N, g, lam)
+    scale = np.array([1.0, 1.0, 1.0 / lam])  # compare in Eq. 4's scaled coordinates
+    assert np.linalg.norm((f - ref) * scale) <= 0.01 * g * N
+    # on the limit surface of mu_c at high speed: load ratio 1
+    if speed > 100 * 1e-3:
+        assert law.load_ratio(f, N, MU, lam) == pytest.approx(1.0, rel=0.01)
+
+
+def test_pushed_box_reaches_the_viscous_terminal_velocity(box):
+    """Push F on the box with sigma2 > 0: steady sliding at v* = (F/N - mu_c) / sigma2 (the
+    steady-state map through the whole simulator), within 1 %."""
+    sigma2 = 0.5
+    law = LuGreLaw(sigma0=1e4, sigma1=_critical_sigma1(1e4, box), sigma2=sigma2)
+    N = box.weight
+    F = 1.5 * MU * N
+    v_star = (F / N - MU) / sigma2
+    r = slide_and_spin((v_star * 0.5, 0.0, 0.0), mu=MU, law=law, push=(F, 0.0, 0.0), t_end=1.5)
+    assert r.run.ok
+    # time constant m / (sigma2 N) = 0.2 s: after 1.5 s within e^-7.5 of v*
+    assert r.v_o[-1, 0] == pytest.approx(v_star, rel=0.01)
+
+
+def test_pre_sliding_matches_the_linearised_bristle(box):
+    """A small constant push (2 % of mu N): the displacement follows the critically damped
+    linear spring k = sigma0 N (x = F/k (1 - e^-wt (1 + wt))) within 2 % of F/k, and the
+    bristle settles at exactly F / (sigma0 N)."""
+    sigma0 = 1e4
+    law = LuGreLaw(sigma0=sigma0, sigma1=_critical_sigma1(sigma0, box), mu_s_ratio=1.2)
+    N, m = box.weight, box.mass
+    F = 0.02 * MU * N
+    r = slide_and_spin((0.0, 0.0, 0.0), mu=MU, law=law, push=(F, 0.0, 0.0), t_end=0.1)
+    assert r.run.ok
+    k = sigma0 * N
+    w = math.sqrt(k / m)
+    x_lin = F / k * (1.0 - np.exp(-w * r.t) * (1.0 + w * r.t))
+    x = r.q_o[:, 0]
+    assert np.max(np.abs(x - x_lin)) <= 0.02 * F / k
+    assert np.max(np.abs(x)) <= 1.05 * F / k  # bounded, of order F / sigma0 N
+    z = r.run.arrays["z_g"]
+    assert z[-1, 0] == pytest.approx(F / k, rel=1e-6)
+    assert np.all(np.abs(r.q_o[:, 1:]) < 1e-12)
+
+
+def test_push_above_mu_s_breaks_away_and_below_mu_c_holds(box):
+    """1.05 mu_s N slides off (then accelerates at (F - mu_c N) / m); 0.9 mu_c N holds with a
+    pre-sliding displacement of order F / (sigma0 N)."""
+    sigma0, ratio = 1e4, 1.2
+    law = LuGreLaw(sigma0=sigma0, sigma1=_critical_sigma1(sigma0, box), mu_s_ratio=ratio)
+    N, m = box.weight, box.mass
+    k = sigma0 * N
+    F = 1.05 * ratio * MU * N
+    r = slide_and_spin((0.0, 0.0, 0.0), mu=MU, law=law, push=(F, 0.0, 0.0), t_end=0.5)
+    assert r.run.ok
+    assert r.q_o[-1, 0] > 100 * F / k  # far beyond any bristle deflection
+    a = (F - MU * N) / m  # after break-away: Coulomb friction
+    late = r.t > 0.25
+    slope = np.polyfit(r.t[late], r.v_o[late, 0], 1)[0]
+    assert slope == pytest.approx(a, rel=0.02)
+    F = 0.9 * MU * N
+    r = slide_and_spin((0.0, 0.0, 0.0), mu=MU, law=law, push=(F, 0.0, 0.0), t_end=0.5)
+    assert r.run.ok
+    assert np.max(np.abs(r.q_o[:, 0])) < 3.0 * F / k
+    assert abs(r.v_o[-1, 0]) < 1e-6
+
+
+TWISTS = [(0.5, 0.0, 0.0), (0.0, 0.0, 5.0), (0.3, 0.1, 3.0)]
+
+
+@pytest.mark.parametrize("twist", TWISTS)
+def test_stiff_bristles_approach_the_hybrid_stop_time(twist, box):
+    """sigma0 -> large: the LuGre stop time approaches the ellipsoid's located stop within 1 %,
+    and the gap to the ellipsoid at the same speed threshold shrinks as sigma0 grows."""
+    ell = slide_and_spin(twist, mu=MU)
+    ell_thr = _speed_stop_time(ell.t, ell.v_o, box.lambda_g)  # same stop definition
+    gaps = []
+    for sigma0 in (1e3, 1e5):
+        law = LuGreLaw(sigma0=sigma0, sigma1=_critical_sigma1(sigma0, box))
+        r = slide_and_spin(twist, mu=MU, law=law, t_end=1.3 * ell.stop_time)
+        assert r.run.ok and r.stopped
+        gaps.append(abs(r.stop_time - ell_thr))
+    assert abs(r.stop_time - ell.stop_time) <= 0.01 * ell.stop_time
+    assert gaps[1] < gaps[0] or gaps[1] < 1e-4 * ell.stop_time
+
+
+def test_friction_never_adds_energy_beyond_the_bristle_storage(box):
+    """From a relaxed bristle (a transient) and a mixed twist: the friction work plus the
+    bristle's stored energy never exceeds the stored energy at the start, at every step."""
+    sigma0 = 1e4
+    law = LuGreLaw(sigma0=sigma0, sigma1=500.0, mu_s_ratio=1.3)
+    r = slide_and_spin((0.5, 0.0, 2.0), mu=MU, law=law, law_state=(0.0, 0.0, 0.0), t_end=0.6)
+    assert r.run.ok
+    z = r.run.arrays["z_g"]
+    work = r.run.arrays["energy"][:, 2]  # integral of F_g . v_o
+    V = np.array([law.stored_energy(zk, box.weight, box.lambda_g) for zk in z])
+    ke0 = 0.5 * box.mass * (0.5**2) + 0.5 * box.I_o * 2.0**2
+    assert np.all(work + V - V[0] <= 1e-9 * ke0)
+    assert work[-1] < -0.99 * ke0 + V[-1]  # the kinetic energy went into friction
+
+
+def test_passive_damping_bound():
+    """sigma1' |s'| / g < 4 at every speed (the passivity condition of the module docstring)."""
+    law = LuGreLaw(sigma0=1e4, sigma1=500.0, mu_s_ratio=1.5)
+    for speed in np.geomspace(1e-6, 10.0, 50):
+        g = law.g(speed, MU)
+        assert law.damping(speed, g) * speed / g < 4.0
+    const = LuGreLaw(sigma0=1e4, sigma1=500.0, passive_damping=False)
+    assert const.damping(1.0, MU) * 1.0 / MU > 4.0  # the reference's sigma1 is not passive there
+
+
+def test_convergence_in_dt(box):
+    """The final pose of a mixed slide converges as dt shrinks (measured order > 1)."""
+    law = LuGreLaw(sigma0=1e4, sigma1=_critical_sigma1(1e4, box), mu_s_ratio=1.2)
+    q = {}
+    for dt in (1e-3, 5e-4, 2.5e-4, 1.25e-4):
+        r = slide_and_spin((0.3, 0.1, 3.0), mu=MU, law=law, dt=dt, t_end=0.5)
+        assert r.run.ok
+        q[dt] = r.q_o[-1]
+    e1 = np.abs(q[1e-3] - q[1.25e-4]).max()
+    e2 = np.abs(q[5e-4] - q[1.25e-4]).max()
+    e3 = np.abs(q[2.5e-4] - q[1.25e-4]).max()
+    assert e2 < 0.5 * e1 and e3 < 0.5 * e2
+    assert e1 < 1e-4  # 0.1 mm at dt = 1 ms
+
+
+def test_bad_parameters_name_the_parameter():
+    with pytest.raises(ParameterError, match="sigma0"):
+        LuGreLaw(sigma0=0.0)
+    with pytest.raises(ParameterError, match="mu_s / mu_c"):
+        LuGreLaw(mu_s_ratio=0.5)
+    with pytest.raises(ParameterError, match="mu_s"):
+        make_law("lugre", {"mu_s": 0.05}, "ground", mu=0.1)
+    with pytest.raises(ParameterError, match="valid"):
+        make_law("coulomb", None, "tip")
+    law = make_law("lugre", {"sigma0": 2e4, "mu_s": 0.15}, "ground", mu=0.1)
+    assert law.sigma0 == 2e4 and law.mu_s_ratio == pytest.approx(1.5)
