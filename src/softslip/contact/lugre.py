@@ -92,7 +92,7 @@ class LuGreLaw(FrictionLaw):
     v_s: float = 1.0e-3
     alpha: float = 2.0
     passive_damping: bool = True
-    stick_speed: float = 1.0e-4
+    stick_speed: float = 1.0e-3
 
     n_states: ClassVar[int] = 3
     hybrid: ClassVar[bool] = False
