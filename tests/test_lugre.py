@@ -17,7 +17,7 @@ from softslip.contact import EllipsoidLaw, LuGreLaw, make_law
 from softslip.errors import ParameterError
 from softslip.models import model_path
 from softslip.planar_object import load_object
-from softslip.slide import _speed_stop_time, slide_and_spin
+from softslip.slide import slide_and_spin
 
 MU = 0.1
 
@@ -114,23 +114,33 @@ def test_push_above_mu_s_breaks_away_and_below_mu_c_holds(box):
     assert abs(r.v_o[-1, 0]) < 1e-6
 
 
-TWISTS = [(0.5, 0.0, 0.0), (0.0, 0.0, 5.0), (0.3, 0.1, 3.0)]
+TWISTS = [(0.5, 0.0, 0.0), (0.0, 0.0, 2.0), (0.1, 0.0, 2.0), (0.2, 0.1, -0.5)]
 
 
 @pytest.mark.parametrize("twist", TWISTS)
-def test_stiff_bristles_approach_the_hybrid_stop_time(twist, box):
-    """sigma0 -> large: the LuGre stop time approaches the ellipsoid's located stop within 1 %,
-    and the gap to the ellipsoid at the same speed threshold shrinks as sigma0 grows."""
+def test_stiff_bristles_reach_the_hybrid_stop_time(twist, box):
+    """sigma0 = 1e5 1/m: the LuGre stop time is the ellipsoid's located stop within 1 %
+    (measured: within 1.3e-3, the 1e-3 speed threshold of the LuGre stop included)."""
     ell = slide_and_spin(twist, mu=MU)
-    ell_thr = _speed_stop_time(ell.t, ell.v_o, box.lambda_g)  # same stop definition
-    gaps = []
-    for sigma0 in (1e3, 1e5):
-        law = LuGreLaw(sigma0=sigma0, sigma1=_critical_sigma1(sigma0, box))
-        r = slide_and_spin(twist, mu=MU, law=law, t_end=1.3 * ell.stop_time)
-        assert r.run.ok and r.stopped
-        gaps.append(abs(r.stop_time - ell_thr))
+    law = LuGreLaw(sigma0=1e5, sigma1=_critical_sigma1(1e5, box))
+    r = slide_and_spin(twist, mu=MU, law=law, t_end=1.5 * ell.stop_time)
+    assert r.run.ok and r.stopped
     assert abs(r.stop_time - ell.stop_time) <= 0.01 * ell.stop_time
-    assert gaps[1] < gaps[0] or gaps[1] < 1e-4 * ell.stop_time
+
+
+def test_stop_time_gap_closes_as_sigma0_grows(box):
+    """A soft bristle (sigma0 = 1e3 1/m) visibly delays the stop of a slide-and-spin; stiff ones
+    (1e4, 1e5) are within 0.5 % of the ellipsoid: the gap closes as sigma0 -> large."""
+    twist = (0.1, 0.0, 2.0)
+    ell = slide_and_spin(twist, mu=MU)
+    gap = {}
+    for sigma0 in (1e3, 1e4, 1e5):
+        law = LuGreLaw(sigma0=sigma0, sigma1=_critical_sigma1(sigma0, box))
+        r = slide_and_spin(twist, mu=MU, law=law, t_end=1.5 * ell.stop_time)
+        assert r.run.ok and r.stopped
+        gap[sigma0] = abs(r.stop_time - ell.stop_time) / ell.stop_time
+    assert gap[1e3] > 0.05
+    assert gap[1e4] < 0.005 and gap[1e5] < 0.005
 
 
 def test_friction_never_adds_energy_beyond_the_bristle_storage(box):

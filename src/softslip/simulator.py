@@ -25,6 +25,19 @@ output grid is t_k = k dt. Hybrid transitions are events inside a step:
   velocities of contacts held stationary are re-projected after every accepted advance, and a stationary
   ground contact has exactly zero object acceleration, so stiction has no drift.
 
+* **laws with internal state** (FrictionLaw.n_states > 0, ``hybrid`` False; e.g. LuGre's
+  bristles, softslip.contact.lugre). Their states follow the energy integrals in ``y`` (tip, then
+  ground; recorded as ``z_c`` / ``z_g``), with the law's ``rate`` as derivative. Such a contact
+  is never stuck, has no Table-1 switching and no slip-to-stick events: its wrench is always
+  prescribed by its state. The bristle relaxation is stiff (rate a = sigma0 |s'| / g, up to
+  ~1e6 1/s while sliding), so the law states take ETD-RK4 (Cox and Matthews 2002) with a frozen
+  at the step start, alongside the mechanical RK4 (:meth:`Simulator._etd_rk4`): exact for the
+  relaxation at any step, classical RK4 when a = 0. A trial step over which a changes by more
+  than 1 / h is halved (:meth:`Simulator._law_unresolved`). The remaining explicit part is the
+  bristle spring and damper on the bodies (frequency sqrt(sigma0 N / m_eff)), which the step
+  must resolve: omega dt < ~1 (sigma0 = 1e5 1/m on the paper's box at dt = 1 ms). Measured
+  convergence: tests/test_lugre.py, benchmarks/lugre_numbers.py.
+
 Why RK4: within a contact mode the same-step closed loop is smooth and non-stiff (the PD poles
 are at a few rad/s), so a 4th-order explicit scheme is accurate at 1 ms. Measured orders
 (tests/test_integrator_convergence.py): 4.0 inside a mode; 3.3 for a sliding box's stop time

@@ -68,15 +68,25 @@ STOP_FRACTION = 1e-3
 
 
 def _speed_stop_time(t: np.ndarray, v: np.ndarray, lam: float) -> float:
-    """First time [s] the speed |v|_lambda falls to STOP_FRACTION of its start (NaN: never)."""
-    speed = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2 + (lam * v[:, 2]) ** 2)
+    """First time [s] the body comes to rest: its twist reverses (<v_k, v_k+1>_lambda <= 0,
+    the zero crossing interpolated linearly), or its speed |v|_lambda falls to STOP_FRACTION of
+    its start (interpolated). NaN: neither happens on the grid."""
+    w = np.array([1.0, 1.0, lam * lam])
+    speed = np.sqrt((v * v) @ w)
     level = STOP_FRACTION * speed[0]
-    below = np.flatnonzero(speed <= level)
-    if below.size == 0 or below[0] == 0:
+    if not speed[0] > 0.0:
         return float("nan")
-    k = int(below[0])
-    s0, s1 = speed[k - 1], speed[k]
-    return float(t[k - 1] + (t[k] - t[k - 1]) * (s0 - level) / (s0 - s1))
+    proj = ((v[:-1] * v[1:]) @ w) / np.maximum(speed[:-1], 1e-300)  # v_k+1 along v_k
+    hits = np.flatnonzero((proj <= 0.0) | (speed[1:] <= level))
+    if hits.size == 0:
+        return float("nan")
+    k = int(hits[0]) + 1
+    s0 = speed[k - 1]
+    if proj[k - 1] <= 0.0:  # reversal: where the component along v_k-1 crosses zero
+        frac = s0 / (s0 - proj[k - 1])
+    else:
+        frac = (s0 - level) / (s0 - speed[k])
+    return float(t[k - 1] + (t[k] - t[k - 1]) * frac)
 
 
 def stop_time_bound(twist: Sequence[float], mu: float, obj: PlanarObject, lam: float) -> float:
@@ -135,10 +145,10 @@ def slide_and_spin(
             steady sliding at ``twist``, relaxed at rest).
 
     Stop time of a law without Table-1 switching (``law.hybrid`` False, e.g. LuGre): such a law
-    has no stick event; the body is taken to have stopped at the first time its speed
-    ``|v|_lambda`` falls to STOP_FRACTION (1e-3) of its initial value (linear interpolation
-    between grid points; that speed is lost in 1e-3 of the stop time at the Coulomb
-    deceleration).
+    has no stick event; the body is taken to have stopped at the first time its twist reverses
+    (the bristles' spring-back; the ellipsoid's stop event is a reversal too) or its speed
+    ``|v|_lambda`` falls to STOP_FRACTION (1e-3) of its initial value, whichever comes first
+    (linear interpolation between grid points).
 
     Raises:
         ParameterError: bad twist, mu, lam, dt or t_end; or mu = 0 with a moving body and no
