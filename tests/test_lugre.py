@@ -155,7 +155,33 @@ def test_friction_never_adds_energy_beyond_the_bristle_storage(box):
     V = np.array([law.stored_energy(zk, box.weight, box.lambda_g) for zk in z])
     ke0 = 0.5 * box.mass * (0.5**2) + 0.5 * box.I_o * 2.0**2
     assert np.all(work + V - V[0] <= 1e-9 * ke0)
+    assert np.all(np.diff(work + V) <= 1e-9 * ke0)  # and over every single step
     assert work[-1] < -0.99 * ke0 + V[-1]  # the kinetic energy went into friction
+
+
+def _supply(law, z, s, N, mu, lam):
+    """Friction power plus the rate of the bristle's stored energy, P + dV/dt [W]."""
+    f = -N * law.state_row(z, s, mu, lam).beta_22
+    zd = law.rate(z, s, mu, lam)
+    Ainv = np.array([1.0, 1.0, 1.0 / lam**2])
+    return float(f @ s) + law.sigma0 * N * float((z * Ainv) @ zd)
+
+
+def test_power_never_exceeds_the_storage_decrease_pointwise():
+    """Random bristle states and twists: P + dV/dt <= 0 with the passive damping (the law's
+    default); the reference's constant sigma1 violates it at some of the same points."""
+    rng = np.random.default_rng(7)
+    lam, N, mu = 0.0674, 0.981, MU
+    passive = LuGreLaw(sigma0=1e4, sigma1=500.0, mu_s_ratio=1.3)
+    const = LuGreLaw(sigma0=1e4, sigma1=500.0, mu_s_ratio=1.3, passive_damping=False)
+    worst_p, worst_c = -math.inf, -math.inf
+    for _ in range(2000):
+        s = rng.normal(size=3) * np.array([0.1, 0.1, 1.5]) * 10.0 ** rng.uniform(-3, 1)
+        z = rng.normal(size=3) * np.array([1.0, 1.0, lam * lam]) * 1.5 * mu / 1e4
+        worst_p = max(worst_p, _supply(passive, z, s, N, mu, lam))
+        worst_c = max(worst_c, _supply(const, z, s, N, mu, lam))
+    assert worst_p <= 1e-12
+    assert worst_c > 0.0
 
 
 def test_passive_damping_bound():
