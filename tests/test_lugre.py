@@ -143,6 +143,21 @@ def test_stop_time_gap_closes_as_sigma0_grows(box):
     assert gap[1e4] < 0.005 and gap[1e5] < 0.005
 
 
+def test_final_pose_gap_scales_like_one_over_sigma0(box):
+    """Pure spin: LuGre's pose at rest differs from the ellipsoid's by the bristle's spring-back,
+    at most the steady bristle angle z_theta / lambda^2 = mu / (sigma0 lambda) [rad]: ten times
+    smaller per decade of sigma0 (within 2x)."""
+    twist = (0.0, 0.0, 2.0)
+    ell = slide_and_spin(twist, mu=MU)
+    gap = {}
+    for sigma0 in (1e4, 1e5):
+        law = LuGreLaw(sigma0=sigma0, sigma1=_critical_sigma1(sigma0, box))
+        r = slide_and_spin(twist, mu=MU, law=law, t_end=1.5 * ell.stop_time)
+        gap[sigma0] = abs(r.q_o[-1, 2] - ell.q_o[-1, 2])
+        assert gap[sigma0] <= MU / (sigma0 * box.lambda_g)
+    assert 5.0 < gap[1e4] / gap[1e5] < 20.0
+
+
 def test_friction_never_adds_energy_beyond_the_bristle_storage(box):
     """From a relaxed bristle (a transient) and a mixed twist: the friction work plus the
     bristle's stored energy never exceeds the stored energy at the start, at every step."""
