@@ -48,6 +48,20 @@ def test_bad_lugre_keys_are_named(extra, match):
         validate(loads_toml(text, "t.toml"), "t.toml")
 
 
+def test_nested_lugre_table_satisfies_the_json_schema():
+    import jsonschema
+
+    from softslip.schema_docs import json_schema
+
+    text = _paper_s1_text("[tip.lugre]\nsigma0 = 2e4\n").replace(
+        "# mu_c, tip/object", '\nlaw = "lugre"'
+    )
+    validator = jsonschema.Draft202012Validator(json_schema())
+    validator.validate(loads_toml(text, "t.toml"))
+    bad = loads_toml(text.replace("sigma0 = 2e4", "sigma0 = -1.0"), "t.toml")
+    assert not validator.is_valid(bad)
+
+
 def test_lugre_table_without_the_law_is_an_error():
     with pytest.raises(ScenarioError, match=r"\[ground.lugre\] is given but \[ground\] law"):
         validate(loads_toml(_paper_s1_text("[ground.lugre]\nsigma0 = 1e4\n"), "t.toml"), "t.toml")

@@ -104,6 +104,8 @@ def test_required_keys_are_required_in_both():
     schema = json.loads((DOCS / "scenario.schema.json").read_text())
     for section, spec in SCHEMA.items():
         req = sorted(k for k, (_c, _v, d) in spec.items() if d is REQUIRED)
-        node = schema if section == "" else schema["properties"][section]
+        node = schema
+        for part in section.split(".") if section else ():  # "tip.lugre": a sub-table of [tip]
+            node = node["properties"][part]
         have = sorted(k for k in node.get("required", []) if k not in SCHEMA)
         assert have == req, section

@@ -193,6 +193,10 @@ def json_schema() -> dict[str, Any]:
         props[section] = sec
         if section not in OPTIONAL_SECTIONS:
             required.append(section)
+    # a dotted section ("tip.lugre") is a TOML sub-table of its parent (scenario._lift_law_tables)
+    for section in [name for name in props if "." in name]:
+        parent, _, child = section.partition(".")
+        props[parent]["properties"][child] = props.pop(section)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": "https://github.com/softslip/softslip/docs/scenario.schema.json",
