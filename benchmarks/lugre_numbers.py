@@ -6,7 +6,10 @@ paper-s1 / paper-s2-mu0.3 metrics with lugre at each contact. Prints markdown ta
 Slides: the paper's box (models/box.urdf), mu = 0.1, sigma1 critical for the box's bristle
 mode (2 sqrt(sigma0 m / N)); the ellipsoid's stop is its located event, LuGre's the first time
 |v|_lambda falls to 1e-3 of its start or its twist reverses (softslip.slide). Scenarios: default [*.lugre] tables (sigma0 = 1e4 1/m, sigma1 = 60 s/m, no Stribeck
-drop), dt and t_end of the scenario.
+drop), dt and t_end of the scenario. gross_slip_end_s: the last time the tip's recorded state
+is slippage (LuGre: |s'|_lambda above its stick_speed, 1 mm/s); slip_stop_time_s (the result
+contract's) uses 1e-6 m/s, which LuGre's pre-sliding creep (~1e-5 m/s) always exceeds.
+solves_per_step: solves of Eq. 26 per grid step (the cost, independent of the machine's load).
 """
 
 from __future__ import annotations
@@ -85,7 +88,9 @@ def scenarios() -> None:
         print("| metric | " + " | ".join(f"lugre: {c}" if c != "ellipsoid" else c for c in cols)
               + " |")
         print("|" + "---|" * (1 + len(cols)))
-        rows: dict[str, list[str]] = {k: [] for k in (*KEYS, "gross_slip_end_s", "wall_s")}
+        rows: dict[str, list[str]] = {
+            k: [] for k in (*KEYS, "gross_slip_end_s", "solves_per_step", "n_substeps", "wall_s")
+        }
         for where in cols:
             sc = load_scenario(name)
             ov = {f"{w}.law": "lugre" for w in where.split(",") if w != "ellipsoid"}
@@ -97,6 +102,8 @@ def scenarios() -> None:
             sl = np.flatnonzero(a["state_c"] != 0)
             m["gross_slip_end_s"] = float(a["t"][sl[-1]]) if sl.size else 0.0
             m["wall_s"] = wall
+            m["solves_per_step"] = out.setup.system.n_solves / max(out.result.n_steps, 1)
+            m["n_substeps"] = out.result.extra["n_substeps"]
             for k in rows:
                 v = m.get(k)
                 rows[k].append(f"{v:.5g}" if isinstance(v, float) else str(v))

@@ -32,6 +32,9 @@ def test_nested_lugre_table_is_validated_and_built():
     # dotted overrides reach the sub-table
     sc2 = sc.with_overrides({"tip.lugre.sigma1": 10.0, "ground.law": "lugre"})
     assert sc2["tip.lugre"]["sigma1"] == 10.0 and sc2["ground.lugre"]["sigma0"] == 1e4
+    # a study that switches the law back drops the LuGre table
+    sc3 = sc2.with_overrides({"tip.law": "ellipsoid"})
+    assert "tip.lugre" not in sc3.params and sc3["ground.lugre"]["sigma0"] == 1e4
 
 
 @pytest.mark.parametrize(

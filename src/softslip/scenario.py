@@ -378,6 +378,9 @@ class Scenario:
                 )
             raw.setdefault(section, {})[field] = value
         raw = {k: v for k, v in raw.items() if v is not None}
+        for where in ("tip", "ground"):  # an override away from lugre drops its table (s2-15l)
+            if f"{where}.law" in overrides and raw.get(where, {}).get("law") != "lugre":
+                raw.pop(f"{where}.lugre", None)
         return validate(strip_none(raw), self.source)
 
 
