@@ -116,7 +116,9 @@ class PushedSystem(System):
 
     push = np.zeros(3)
 
-    def _assemble_and_solve(self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_g=None):
+    def _assemble_and_solve(
+        self, q_r, v_r, q_o, v_o, tau0, K, modes, fbars, t_pack, mu_g=None, zs=(None, None)
+    ):
         from softslip.system import _law_row, _write_law_rows
 
         obj, gnd = self.obj, self.ground
