@@ -35,8 +35,11 @@ output grid is t_k = k dt. Hybrid transitions are events inside a step:
   relaxation at any step, classical RK4 when a = 0. A trial step over which a changes by more
   than 1 / h is halved (:meth:`Simulator._law_unresolved`). The remaining explicit part is the
   bristle spring and damper on the bodies (frequency sqrt(sigma0 N / m_eff)), which the step
-  must resolve: omega dt < ~1 (sigma0 = 1e5 1/m on the paper's box at dt = 1 ms). Measured
-  convergence: tests/test_lugre.py, benchmarks/lugre_numbers.py.
+  must resolve: the trial steps are capped by the law's ``stable_step`` (LuGre:
+  omega h <= 1 with omega = sqrt(sigma0 N / m_o), and sigma1 N h / m_o <= 2, m_o the object's
+  mass, N the grid solution's normal force; :meth:`Simulator._law_step_limit`), so that a stiff
+  bristle sub-steps instead of going unstable. Measured convergence: tests/test_lugre.py,
+  benchmarks/lugre_numbers.py.
 
 Why RK4: within a contact mode the same-step closed loop is smooth and non-stiff (the PD poles
 are at a few rad/s), so a 4th-order explicit scheme is accurate at 1 ms. Measured orders
@@ -252,6 +255,7 @@ class Simulator:
         self._terms_count = -1
         self._k1: tuple | None = None
         self._from_cache = False
+        self._h_law = math.inf
 
     # ------------------------------------------------------------------ evaluation
     def _eval(self, t: float, y: np.ndarray, stuck, frozen=None):
@@ -506,6 +510,18 @@ class Simulator:
             out[sl] = E * y[sl] + h * (f1 * F1 + 2.0 * f2 * (F2 + F3) + f3 * F4)
         return out
 
+    def _law_step_limit(self, sol) -> float:
+        """Largest trial step [s] that resolves the law states' springs and dampers on the bodies
+        (FrictionLaw.stable_step with the grid solution's normal forces and the object's mass as
+        the moving mass; inf without law states)."""
+        h = math.inf
+        m = self.system.obj.mass
+        if self._zsl[0] is not None:
+            h = min(h, self._laws[0].stable_step(abs(float(sol.F_c[3])), m))
+        if self._zsl[1] is not None:
+            h = min(h, self._laws[1].stable_step(abs(float(sol.F_g[3])), m))
+        return h
+
     def _law_unresolved(self, y0, y1, h, frozen) -> bool:
         """Whether a law state's relaxation rate changed too much over a trial step.
 
@@ -715,6 +731,7 @@ class Simulator:
                     self._k1 = None
                 if self.drive is not None:
                     self.drive.step_start(t, sol)
+                self._h_law = self._law_step_limit(sol)
                 y = self._grid_step(t, dt, y, stuck, modes, fbars, c)
                 # the drive's memory (Phi, a delayed F_c) takes the grid solution of t_k only now,
                 # so that the torque recorded at t_k is the one applied over [t_k, t_k+1]
@@ -787,7 +804,7 @@ class Simulator:
         for _ in range(MAX_SUBSTEPS):
             if h_left <= EVENT_TOL:
                 return y
-            h = min(h_try, h_left)
+            h = min(h_try, h_left, self._h_law)
             fine = h <= dt * MIN_SUBSTEP  # the finest sub-step: no more halving
             frozen = (modes, fbars, self.system.ground.mu_at(y[self._sl[2]][1]))
             s0 = self._slips(y)  # (before the stages: the first one reuses its terms)

@@ -8,6 +8,7 @@ assembly (softslip.system) writes these rows and never looks inside the law, so 
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from enum import IntEnum
@@ -82,6 +83,11 @@ class FrictionLaw(ABC):
     def observed_state(self, s_dot: np.ndarray, lam: float, state: ContactState) -> ContactState:
         """The state written to the records (default: the Table-1 state itself)."""
         return state
+
+    def stable_step(self, N: float, mass: float) -> float:
+        """Largest integration step [s] that resolves the law's internal dynamics on a body of
+        ``mass`` [kg] under normal force N [N] (the simulator caps its trial steps by it)."""
+        return math.inf
 
     @abstractmethod
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
