@@ -35,10 +35,11 @@ output grid is t_k = k dt. Hybrid transitions are events inside a step:
   relaxation at any step, classical RK4 when a = 0. A trial step over which a changes by more
   than 1 / h is halved (:meth:`Simulator._law_unresolved`). The remaining explicit part is the
   bristle spring and damper on the bodies (frequency sqrt(sigma0 N / m_eff)), which the step
-  must resolve: the trial steps are capped by the law's ``stable_step`` (LuGre:
-  omega h <= 1 with omega = sqrt(sigma0 N / m_o), and sigma1 N h / m_o <= 2, m_o the object's
-  mass, N the grid solution's normal force; :meth:`Simulator._law_step_limit`), so that a stiff
-  bristle sub-steps instead of going unstable. Measured convergence: tests/test_lugre.py,
+  must resolve: the trial steps are capped so that omega h <= 1, omega^2 = sum_i k_i / m_i, and
+  h sum_i c_i / m_i <= 2.5, with each contact's pre-sliding spring and damper
+  (FrictionLaw.spring_damper; LuGre: sigma0 N, sigma1 N) on the object's lighter mode
+  (:meth:`Simulator._law_step_limit`), so that a stiff bristle sub-steps instead of going
+  unstable. Measured convergence: tests/test_lugre.py,
   benchmarks/lugre_numbers.py.
 
 Why RK4: within a contact mode the same-step closed loop is smooth and non-stiff (the PD poles
@@ -89,6 +90,7 @@ MIN_SUBSTEP = 1.0 / 256.0
 RESOLVED_COS2 = 0.81
 R_BOTTOM_OUT = 0.99  # contact radius / R beyond which the hemisphere is flattened
 LAW_RESOLVE_AH = 1.0  # law states: largest |a(t+h) - a(t)| h of an accepted step (_law_unresolved)
+LAW_DAMPING_H = 2.5  # law states: largest (sum of bristle dampers / mass) h (_law_step_limit)
 
 
 def _phi(z: float, k: int) -> float:
@@ -511,15 +513,31 @@ class Simulator:
         return out
 
     def _law_step_limit(self, sol) -> float:
-        """Largest trial step [s] that resolves the law states' springs and dampers on the bodies
-        (FrictionLaw.stable_step with the grid solution's normal forces and the object's mass as
-        the moving mass; inf without law states)."""
+        """Largest trial step [s] that resolves the law states' springs and dampers on the object.
+
+        Each law contact i adds its pre-sliding spring k_i and damper c_i
+        (FrictionLaw.spring_damper at the grid solution's normal force) on the object, whose
+        moving mass is m_i = min(m_o, I_o / lambda_i^2) (translation or spin, whichever is
+        lighter; the finger is a position source in the same-step loop). The step keeps
+        ``h sqrt(sum k_i / m_i) <= 1`` and ``h sum c_i / m_i <= LAW_DAMPING_H`` (2.5; RK4's real
+        stability limit is 2.79). inf without law states.
+        """
+        obj = self.system.obj
+        w2 = lam_d = 0.0
+        for i, (sl, N, lam) in enumerate(
+            ((self._zsl[0], sol.F_c[3], sol.lam_c), (self._zsl[1], sol.F_g[3], sol.lam_g))
+        ):
+            if sl is None:
+                continue
+            k, c_d = self._laws[i].spring_damper(abs(float(N)))
+            m = min(obj.mass, obj.I_o / (lam * lam)) if lam > 0 else obj.mass
+            w2 += k / m
+            lam_d += c_d / m
         h = math.inf
-        m = self.system.obj.mass
-        if self._zsl[0] is not None:
-            h = min(h, self._laws[0].stable_step(abs(float(sol.F_c[3])), m))
-        if self._zsl[1] is not None:
-            h = min(h, self._laws[1].stable_step(abs(float(sol.F_g[3])), m))
+        if w2 > 0.0:
+            h = 1.0 / math.sqrt(w2)
+        if lam_d > 0.0:
+            h = min(h, LAW_DAMPING_H / lam_d)
         return h
 
     def _law_unresolved(self, y0, y1, h, frozen) -> bool:

@@ -8,7 +8,6 @@ assembly (softslip.system) writes these rows and never looks inside the law, so 
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from enum import IntEnum
@@ -84,10 +83,11 @@ class FrictionLaw(ABC):
         """The state written to the records (default: the Table-1 state itself)."""
         return state
 
-    def stable_step(self, N: float, mass: float) -> float:
-        """Largest integration step [s] that resolves the law's internal dynamics on a body of
-        ``mass`` [kg] under normal force N [N] (the simulator caps its trial steps by it)."""
-        return math.inf
+    def spring_damper(self, N: float) -> tuple[float, float]:
+        """The law's pre-sliding tangential stiffness k [N/m] and damping c [N s/m] at normal
+        force N [N]: the simulator caps its trial steps so that explicit RK4 resolves the
+        resulting modes (softslip.simulator, ``_law_step_limit``). (0, 0): no internal dynamics."""
+        return 0.0, 0.0
 
     @abstractmethod
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:

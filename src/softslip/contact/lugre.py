@@ -168,16 +168,11 @@ class LuGreLaw(FrictionLaw):
             return ContactState.STATIONARY
         return ContactState.SLIPPAGE
 
-    def stable_step(self, N: float, mass: float) -> float:
-        """h with omega h <= 1 (omega = sqrt(sigma0 N / m), the pre-sliding spring) and
-        sigma1 N h / m <= 2 (the bristle damper; RK4's real stability limit is 2.79): explicit
-        RK4 resolves both (softslip.simulator)."""
-        if not (N > 0.0 and mass > 0.0):
-            return math.inf
-        h = math.sqrt(mass / (self.sigma0 * N))
-        if self.sigma1 > 0.0:
-            h = min(h, 2.0 * mass / (self.sigma1 * N))
-        return h
+    def spring_damper(self, N: float) -> tuple[float, float]:
+        """Pre-sliding bristle spring sigma0 N [N/m] and damper sigma1 N [N s/m] (translation;
+        the torsional ones are lambda^2 times these)."""
+        N = max(float(N), 0.0)
+        return self.sigma0 * N, self.sigma1 * N
 
     # ------------------------------------------------------------------ Table 1 (steady limit)
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
