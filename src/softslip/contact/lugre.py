@@ -149,6 +149,10 @@ class LuGreLaw(FrictionLaw):
 
     def state_row(self, z: np.ndarray, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
         """Table 1's prescribed-wrench row: ``beta_22 = sigma0 z + sigma1' z' + sigma2 A s'``."""
+        if z is None:
+            raise ParameterError(
+                "the LuGre row needs the bristle state z (System.solve(..., law_states=...))"
+            )
         speed = self._speed(s_dot, lam)
         g = self.g(speed, mu)
         a = self.sigma0 * speed / g
