@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from ._linalg import solve as _solve
 from .contact import Contact, ContactState
 from .errors import ParameterError
@@ -84,6 +85,12 @@ def _law_row(law, mode: ContactState, ref, s: np.ndarray, mu: float, lam: float)
     if mode == INCIPIENT:
         return law.incipient(ref, mu, lam)
     return law.slippage(_continued(s, ref, lam), mu, lam)
+
+
+def _row_numbers(out: np.ndarray, row) -> None:
+    """A Table1Row as the numbers [beta_1, beta_21, beta_22 (3)] the compiled assembly takes."""
+    beta_22 = row.beta_22
+    out[0], out[1], out[2], out[3], out[4] = row.beta_1, row.beta_21, beta_22[0], beta_22[1], beta_22[2]
 
 
 def _write_law_rows(A: np.ndarray, row, r0: int, i0: int, f0: int) -> None:
@@ -173,6 +180,9 @@ class System:
         self._b = np.zeros(size)
         self.plane_z = self.obj.W
         self.n_solves = 0
+        self._rows = np.zeros((2, 5))  # Table-1 rows [beta_1, beta_21, beta_22 (3)] per contact
+        self._modes = np.zeros(2, dtype=np.int64)
+        self._work = np.empty((size, size))
         self._init_pattern()
 
     # ------------------------------------------------------------------ kinematics
@@ -309,47 +319,20 @@ class System:
             return x, None, lam_g, mu_g, False
 
         terms, d, d_dot, s_c, Gm, lam_c, mu_c = t_pack
-        n = self.n
-        M, J = terms.M, terms.J
-        # 1. finger (Eq. 12.1): M q'' - (J^T + B K) F_c = B tau0 - h
-        A[: n + 1, : n + 1] = M
-        JT = A[: n + 1, n + 7 : n + 11]
-        np.negative(J.T, out=JT)
-        JT[:n] -= K
-        np.negative(terms.h, out=b[: n + 1])
-        b[:n] += tau0
-        # 2. object (Eq. 12.2): M_o q_o'' + B_c F_c - F_g = -h_o (B_c's state-dependent row)
-        o = n + 1
-        p_tip = terms.p_tip
-        A[o + 2, n + 7] = q_o[1] - p_tip[1]
-        A[o + 2, n + 8] = p_tip[0] - q_o[0]
-        # 3. contact (Eq. 12.3): J q'' - B q_s'' - G q_o'' = -J' q' + G' q_o'
-        c0 = n + 5
-        A[c0 : c0 + 4, : n + 1] = J
-        np.negative(Gm, out=A[c0 : c0 + 3, n + 4 : n + 7])
-        np.negative(terms.Jdot_v, out=b[c0 : c0 + 4])
-        if self.slip_kinematics == "consistent":
-            # d/dt of G: G[0,2] = y_o - y_c, G[1,2] = x_c - x_o, with c' = the tip centre's rate
-            pc_dot = terms.J_t[:2] @ v_r
-            b[c0] += (v_o[1] - pc_dot[1]) * v_o[2]
-            b[c0 + 1] += (pc_dot[0] - v_o[0]) * v_o[2]
-        # 4. tip law (Eq. 12.4), 5. ground law (Eq. 12.5): Table 1
-        _write_law_rows(A, _law_row(self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c), n + 9, n + 1, n + 7)
-        _write_law_rows(A, _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g), n + 12, n + 4, n + 11)
-        regularised = False
-        if mode_c == STATIONARY and mode_g == STATIONARY:
-            coupling = float(np.abs(JT[:n, :3]).max()) if n else 0.0
-            singular = coupling <= DECOUPLED_TOL * (1.0 + float(np.abs(J[:3, :n]).max()))
-            if not singular:
-                # a model error may leave F_c in only some finger rows: test the conditioning
-                singular = np.linalg.cond(A) > COND_MAX
-            if singular:
-                # (near) perfect position source: regularise the stationary rows (module docstring)
-                regularised = True
-                for r0, f0, lam in ((n + 9, n + 7, lam_c), (n + 12, n + 11, lam_g)):
-                    A[r0, f0] = A[r0 + 1, f0 + 1] = REG_EPS
-                    A[r0 + 2, f0 + 2] = REG_EPS / (lam * lam)
-        x = _solve(A, b)
+        # 4. tip law (Eq. 12.4), 5. ground law (Eq. 12.5): Table 1's rows as numbers (Eq. 7)
+        rows = self._rows
+        _row_numbers(rows[0], _law_row(self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c))
+        _row_numbers(rows[1], _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g))
+        self._modes[0], self._modes[1] = mode_c, mode_g
+        # rows 1-3 (Eq. 12.1-12.3) and the solve: softslip._kernels.assemble_solve
+        x = np.empty(A.shape[0])
+        solved, regularised = _kernels.assemble_solve(
+            A, b, terms.M, terms.h, terms.J, terms.Jdot_v, terms.J_t, v_r, q_o, v_o, terms.p_tip,
+            Gm, tau0, K, rows, self._modes, lam_c, lam_g, self.slip_kinematics == "consistent",
+            x, self._work,
+        )
+        if not solved:
+            x = _solve(A, b)  # numpy's LAPACK path decides (and raises its own error)
         return x, terms, lam_g, mu_g, regularised
 
     def tip_kinematics(self, terms: FingerTerms, v_r: np.ndarray, q_o: np.ndarray, v_o: np.ndarray):
@@ -357,8 +340,11 @@ class System:
 
         Computed once per state and passed on to :meth:`solve` (``kin``) and to the drive.
         """
-        Gm = self.G(q_o, terms.p_tip)
-        s_c = terms.J[:3, : self.n] @ v_r - Gm @ v_o
+        Gm = np.empty((3, 3))
+        s_c = np.empty(3)
+        _kernels.tip_kinematics(
+            terms.J, terms.p_tip, v_r, q_o, v_o, self.slip_kinematics == "consistent", Gm, s_c
+        )
         lam_c = self.tip.lam_of(terms.d) if self.tip.lam is None else self.tip.lam
         return s_c, Gm, lam_c
 

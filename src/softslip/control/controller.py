@@ -38,7 +38,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._linalg import solve as _solve
 from .._linalg import svd as _svd
 from ..errors import ParameterError
 from ..robot.finger import Finger
@@ -48,26 +47,19 @@ from .paths import Path
 READINGS = ("same-step", "delayed")
 
 
+def _kernels():
+    """softslip._kernels, imported on first use (numba is not needed to build a controller)."""
+    from .. import _kernels as k
+
+    return k
+
+
 @functools.lru_cache(maxsize=8)
 def _eye(n: int) -> np.ndarray:
     """The n x n identity, shared (read only)."""
     eye = np.eye(n)
     eye.setflags(write=False)
     return eye
-
-
-def _sigma_min_at_least(J: np.ndarray, sigma_min: float) -> bool:
-    """Whether a 3x3 J surely has its smallest singular value >= sigma_min, without an SVD.
-
-    sigma_3 = |det J| / (sigma_1 sigma_2) and sigma_1 sigma_2 <= (sigma_1^2 + sigma_2^2) / 2
-    <= |J|_F^2 / 2, so sigma_3 >= 2 |det J| / |J|_F^2. A margin of 1e-9 (relative) keeps the
-    answer the SVD's; when the bound is not conclusive the caller takes the SVD path, so the
-    choice of inverse is exactly the one the SVD test makes.
-    """
-    a, b, c, d, e, f, g, h, i = J.ravel().tolist()
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    fro2 = a * a + b * b + c * c + d * d + e * e + f * f + g * g + h * h + i * i
-    return 2.0 * abs(det) >= sigma_min * fro2 * (1.0 + 1e-9)
 
 
 @dataclass
@@ -131,6 +123,8 @@ class SlipController(Drive):
         self.reset()
 
     def reset(self) -> None:
+        self._qdd = np.empty(3)  # scratch of the compiled exact inverse (3 joints)
+        self._W3 = np.empty((3, 3))
         self.Phi = 0.0
         self.F_prev = np.zeros(4)
         self.version = 0
@@ -167,15 +161,18 @@ class SlipController(Drive):
         n = model.n
         rhs = a - mt.Jt_dot_v
         J_t = mt.J_t
-        if n == 3 and _sigma_min_at_least(J_t, self.sigma_min):
-            qdd = _solve(J_t, rhs)  # exact: Eq. 19 holds to round-off
-        else:
+        tau_ff = np.empty(n)
+        K = np.empty((n, 4))
+        # Eq. 18-19 with an exact inverse while J_t is surely well conditioned (compiled:
+        # softslip._kernels.exact_torque), else the SVD's damped inverse
+        if not _kernels().exact_torque(J_t, rhs, mt.M, mt.h, mt.J, self.sigma_min, self._qdd,
+                                       self._W3, tau_ff, K):
             qdd = self._damped_qdd(J_t, rhs, q_r, v_r)
-        tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]
-        Jc_T = mt.J[:, :n].T
+            tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]
+            K = -mt.J[:, :n].T
         if self.reading == "same-step":
-            return DriveOutput(tau_ff, -Jc_T, a, x_des, N_des)
-        return DriveOutput(tau_ff - Jc_T @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
+            return DriveOutput(tau_ff, K, a, x_des, N_des)
+        return DriveOutput(tau_ff + K @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
 
     def _damped_qdd(self, J_t, rhs, q_r, v_r) -> np.ndarray:
         """q_r'' from the SVD of J_t: exact while well conditioned, else damped least squares."""

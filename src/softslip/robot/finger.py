@@ -29,6 +29,13 @@ from ..tip import SoftTip
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+def _kernels():
+    """softslip._kernels, imported on first use (numba is not needed to build or inspect)."""
+    from .. import _kernels as k
+
+    return k
+
+
 @dataclass
 class FingerTerms:
     """Every linkage term of one state, computed in one pass (arrays are reused between calls).
@@ -143,10 +150,10 @@ class Finger:
             d_dot: its rate [m/s] (ignored when d is None).
             plane_z: height of the contact plane [m], used when d is None.
         """
-        model, data, fid, n, t = self.model, self.data, self.frame_id, self.n, self._terms
+        model, data, fid, t = self.model, self.data, self.frame_id, self._terms
         self.n_compute += 1
         # one kinematic pass (positions, velocities, zero joint accelerations), the joint
-        # Jacobians and frame placements from it, then CRBA and RNEA
+        # Jacobians and the tip frame's placement from it, then CRBA and RNEA
         pin.forwardKinematics(model, data, q_r, v_r, self._zero_a)
         pin.computeJointJacobians(model, data)
         p_tip = pin.updateFramePlacement(model, data, fid).translation  # the tip frame only
@@ -156,29 +163,14 @@ class Finger:
             d_dot = float(J6[2] @ v_r)
         t.d = d
         t.d_dot = d_dot
-        acc = pin.getFrameClassicalAcceleration(model, data, fid, _LWA)
-        a0 = acc.linear
-        ax, ay, az = a0.tolist()
-        alx, aly, alz = acc.angular.tolist()
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
         w = pin.getFrameVelocity(model, data, fid, _LWA).angular
-        wx, wy, _ = w.tolist()
-        t.M[:n, :n] = pin.crba(model, data, q_r)
-        t.h[:n] = pin.nonLinearEffects(model, data, q_r, v_r)
-        t.h[n] = self.tip.C_eq * d_dot - self.tip.N_el(d)
-        # rows [v_x, v_y, omega_z, v_z] of the material point at c = o_tip - d e_z (Eq. 29)
-        vx, vy, vz, ox, oy, oz = J6.tolist()
-        t.J[:, :n] = (
-            [x - d * y for x, y in zip(vx, oy)],
-            [x + d * y for x, y in zip(vy, ox)],
-            oz,
-            vz,
+        h_tip = self.tip.C_eq * d_dot - self.tip.N_el(d)
+        # Eq. 29's rows and the copies into the reused terms (softslip._kernels.finger_rows)
+        _kernels().finger_rows(
+            J6, acc, w, p_tip, pin.crba(model, data, q_r), pin.nonLinearEffects(model, data, q_r, v_r),
+            d, d_dot, h_tip, t.M, t.h, t.J, t.Jdot_v, t.J_t, t.Jt_dot_v, t.p_tip, t.omega,
         )
-        # d/dt [omega x (-d e_z)] = alpha x (-d e_z) + omega x (-d' e_z)
-        t.Jdot_v[:] = (ax - d * aly - d_dot * wy, ay + d * alx + d_dot * wx, alz, az)
-        t.J_t[:] = J6[:3]
-        t.Jt_dot_v[:] = a0
-        t.p_tip[:] = p_tip
-        t.omega[:] = w
         return t
 
     # ------------------------------------------------------------------ convenience API
