@@ -35,6 +35,8 @@ STATIONARY, INCIPIENT, SLIPPAGE = 0, 1, 2
 REG_EPS = 1e-9
 DECOUPLED_TOL = 1e-9
 COND_MAX = 1e12
+# return codes of assemble_solve / finish_solve
+SOLVED, SOLVED_REGULARISED, FAILED, NEEDS_COND = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -174,8 +176,8 @@ def exact_torque(J_t, rhs, M, h, J, sigma_min, qdd, W, tau_ff, K):
 
 
 @njit(cache=True)
-def assemble_solve(A, b, M, h, J, Jdot_v, J_t, v_r, q_o, v_o, p_tip, G, tau0, K, rows, modes,
-                   lam_c, lam_g, consistent, x, W):
+def assemble_solve(A, b, M, h, J, Jdot_v, J_t, v_r, q_o, v_o, p_tip, G, tau0, K, rows, mode_c,
+                   mode_g, lam_c, lam_g, consistent, x, W):
     """Eq. 26 for the given Table-1 rows, then its solution x (module docstring of system.py).
 
     Rows (n: joints): finger (Eq. 12.1) ``M q'' - (J^T + B K) F_c = B tau0 - h``; object
@@ -185,9 +187,10 @@ def assemble_solve(A, b, M, h, J, Jdot_v, J_t, v_r, q_o, v_o, p_tip, G, tau0, K,
     beta_22 (3)]`` of the tip (k = 0) and the ground (k = 1).
 
     Two stationary contacts under a (near) perfect position source make Eq. 26 singular or
-    badly conditioned: then the stationary rows are regularised, ``q_s'' + eps W^-1 F = 0``.
-    Returns (solved, regularised); solved is False when the elimination met a zero pivot or a
-    non-finite result (the caller then solves through numpy, which raises its own error).
+    badly conditioned: then the stationary rows are regularised (:func:`finish_solve`).
+    Returns SOLVED, SOLVED_REGULARISED, FAILED (a zero pivot or a non-finite x: the caller then
+    solves through numpy, which raises its own error) or NEEDS_COND (two stationary contacts
+    whose coupling leaves the conditioning to be tested; A and b are assembled, x is not set).
     """
     n = J.shape[1] - 1
     o = n + 1
@@ -228,25 +231,306 @@ def assemble_solve(A, b, M, h, J, Jdot_v, J_t, v_r, q_o, v_o, p_tip, G, tau0, K,
             A[r0 + k, i0 + k] = rows[c, 0]
             A[r0 + k, f0 + k] = rows[c, 1]
             A[r0 + k, f0 + 3] = rows[c, 2 + k]
-    regularised = False
-    if modes[0] == STATIONARY and modes[1] == STATIONARY:
+    if mode_c == STATIONARY and mode_g == STATIONARY:
         coupling = 0.0
         jmax = 0.0
         for i in range(n):
             for k in range(3):
                 coupling = max(coupling, abs(A[i, n + 7 + k]))
                 jmax = max(jmax, abs(J[k, i]))
-        singular = coupling <= DECOUPLED_TOL * (1.0 + jmax)
-        if not singular:
-            # a model error may leave F_c in only some finger rows: test the conditioning
-            singular = np.linalg.cond(A) > COND_MAX
-        if singular:
-            regularised = True
-            for c in range(2):
-                r0 = n + 9 + 3 * c
-                f0 = n + 7 + 4 * c
-                lam = lam_c if c == 0 else lam_g
-                A[r0, f0] = REG_EPS
-                A[r0 + 1, f0 + 1] = REG_EPS
-                A[r0 + 2, f0 + 2] = REG_EPS / (lam * lam)
-    return _gauss(A, b, x, W), regularised
+        if coupling <= DECOUPLED_TOL * (1.0 + jmax):
+            return finish_solve(A, b, x, W, lam_c, lam_g, True)
+        # a model error may leave F_c in only some finger rows: the caller tests the
+        # conditioning (numpy's SVD) and calls finish_solve
+        return NEEDS_COND
+    return finish_solve(A, b, x, W, lam_c, lam_g, False)
+
+
+@njit(cache=True)
+def finish_solve(A, b, x, W, lam_c, lam_g, regularise):
+    """Solve the assembled Eq. 26, after regularising the two stationary contacts' rows if asked:
+    ``q_s'' + eps W^-1 F = 0`` (eps = 1e-9, W^-1 = diag(1, 1, 1/lambda^2)).
+
+    Returns SOLVED, SOLVED_REGULARISED or FAILED (see assemble_solve).
+    """
+    if regularise:
+        n = A.shape[0] - 15
+        for c in range(2):
+            r0 = n + 9 + 3 * c
+            f0 = n + 7 + 4 * c
+            lam = lam_c if c == 0 else lam_g
+            A[r0, f0] = REG_EPS
+            A[r0 + 1, f0 + 1] = REG_EPS
+            A[r0 + 2, f0 + 2] = REG_EPS / (lam * lam)
+    if not _gauss(A, b, x, W):
+        return FAILED
+    return SOLVED_REGULARISED if regularise else SOLVED
+
+
+@njit(cache=True)
+def ellipsoid_row(mode, ref, s, mu, lam, out):
+    """The ellipsoid's column of Table 1 (EllipsoidLaw) as [beta_1, beta_21, beta_22 (3)].
+
+    Stationary: [1, 0, 0]. Incipient slip along the stationary wrench f_bar = ref:
+    beta_22 = -mu [f_x, f_y, m_z] / sqrt(f_x^2 + f_y^2 + (m_z / lambda)^2). Slippage (Eq. 5):
+    beta_22 = mu [x', y', lambda^2 theta'] / |s'|_lambda, with the sliding twist continued
+    through a reversal within a step (softslip.system._continued: flipped once it points against
+    the step's start twist ref). Returns False where the Python law raises (a zero twist or a
+    zero stationary wrench): the caller then asks the law itself, which names the error.
+    """
+    if mode == STATIONARY:
+        out[0] = 1.0
+        out[1] = 0.0
+        out[2] = 0.0
+        out[3] = 0.0
+        out[4] = 0.0
+        return True
+    out[0] = 0.0
+    out[1] = 1.0
+    if mode == INCIPIENT:
+        size = math.sqrt(ref[0] * ref[0] + ref[1] * ref[1] + (ref[2] / lam) * (ref[2] / lam))
+        if size == 0.0:
+            return False
+        k = -mu / size
+        out[2] = k * ref[0]
+        out[3] = k * ref[1]
+        out[4] = k * ref[2]
+        return True
+    s0, s1, s2 = s[0], s[1], s[2]
+    dot = s0 * ref[0] + s1 * ref[1] + lam * lam * s2 * ref[2]
+    if dot < 0.0:
+        s0, s1, s2 = -s0, -s1, -s2
+    elif dot == 0.0 and not (s0 != 0.0 or s1 != 0.0 or s2 != 0.0):
+        s0, s1, s2 = ref[0], ref[1], ref[2]
+    speed = math.sqrt(s0 * s0 + s1 * s1 + (lam * s2) * (lam * s2))
+    if speed == 0.0:
+        return False
+    k = mu / speed
+    out[2] = k * s0
+    out[3] = k * s1
+    out[4] = k * lam * lam * s2
+    return True
+
+
+@njit(cache=True)
+def rates(n, y, qdd, qodd, F_c, F_g, tau, s_c, ground_stationary, C_eq, d_dot, yd):
+    """dy/dt of y = [q_r, q_r', q_o, q_o', energy integrals] from a solution of Eq. 26 (n joints).
+
+    The integrals' rates are the joint power tau . q_r', the tip's friction power F_c . s_c,
+    the ground's friction power F_g . q_o' and the damper's -C_eq d'^2. A stationary ground
+    contact has exactly zero object acceleration (a regularised solve leaves O(1e-9) residues
+    that would creep).
+    """
+    for i in range(n):
+        yd[i] = y[n + i]
+        yd[n + i] = qdd[i]
+    o = 2 * n
+    p_g = 0.0
+    for k in range(3):
+        yd[o + k] = y[o + 3 + k]
+        yd[o + 3 + k] = 0.0 if ground_stationary else qodd[k]
+        p_g += F_g[k] * y[o + 3 + k]
+    p_tau = 0.0
+    for i in range(n):
+        p_tau += tau[i] * y[n + i]
+    p_c = 0.0
+    if n:
+        for k in range(3):
+            p_c += F_c[k] * s_c[k]
+    e = 2 * n + 6
+    yd[e] = p_tau
+    yd[e + 1] = p_c
+    yd[e + 2] = p_g
+    yd[e + 3] = -C_eq * d_dot * d_dot if n else 0.0
+
+
+@njit(cache=True)
+def stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp, rows,
+                mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, tau, yd):
+    """One RK4 stage under frozen Table-1 hypotheses: rows, Eq. 26, its solve and dy/dt.
+
+    ``hyp[c] = [mode, compiled, ref (3)]`` per contact (tip c = 0, ground c = 1): compiled
+    rows come from :func:`ellipsoid_row`, the others are given in ``rows[c]`` (Eq. 7 numbers
+    of any friction law). Then :func:`assemble_solve`, tau = tau0 + K F_c, and :func:`rates`.
+    Returns 0, or 1 (a law row the Python law must report) or 2 (an elimination that numpy
+    must report, or a conditioning test): the caller then takes System.solve, which does it.
+    """
+    n = J.shape[1] - 1
+    v_o = y[2 * n + 3 : 2 * n + 6]
+    for c in range(2):
+        if hyp[c, 1] != 0.0:
+            s = s_c if c == 0 else v_o
+            mu = mu_c if c == 0 else mu_g
+            lam = lam_c if c == 0 else lam_g
+            if not ellipsoid_row(int(hyp[c, 0]), hyp[c, 2:5], s, mu, lam, rows[c]):
+                return 1
+    mode_g = int(hyp[1, 0])
+    code = assemble_solve(A, b, M, h, J, Jdot_v, J_t, y[n : 2 * n], y[2 * n : 2 * n + 3], v_o,
+                          p_tip, G, tau0, K, rows, int(hyp[0, 0]), mode_g, lam_c, lam_g,
+                          consistent, x, W)
+    if code == FAILED or code == NEEDS_COND:
+        return 2
+    f0 = n + 7
+    for i in range(n):
+        s = 0.0
+        for k in range(4):
+            s += K[i, k] * x[f0 + k]
+        tau[i] = tau0[i] + s
+    rates(n, y, x[: n + 1], x[n + 4 : n + 7], x[f0 : f0 + 4], x[n + 11 : n + 15], tau, s_c,
+          mode_g == STATIONARY, C_eq, d_dot, yd)
+    return 0
+
+
+@njit(cache=True)
+def project(M, M3, J, G, stuck_c, stuck_g, y):
+    """Plastic-impulse projection of the velocities in y = [q_r, q_r', q_o, q_o', ...] that makes
+    the sliding twist of the stuck contacts exactly zero; returns the kinetic energy removed [J].
+
+    ``dv = -M^-1 S^T (S M^-1 S^T)^+ S v`` with v = [q_r', q_o'], M = diag(M_r, M_o) and S the
+    stuck contacts' slip Jacobians: tip [J_c[:3, :n], -G] (Eq. 11), ground [0, I_3]. The
+    pseudo-inverse (least squares, rcond 1e-12) covers dependent constraints (a finger whose q1
+    drives both the azimuthal motion and the spin of the tip). The ground's constraint is then
+    set exactly, v_o = 0, not to round-off.
+    """
+    n = M.shape[0] - 1
+    m = n + 3
+    Mbar = np.zeros((m, m))
+    for i in range(n):
+        for j in range(n):
+            Mbar[i, j] = M[i, j]
+    for i in range(3):
+        for j in range(3):
+            Mbar[n + i, n + j] = M3[i, j]
+    rows = 3 * (int(stuck_c) + int(stuck_g))
+    S = np.zeros((rows, m))
+    r = 0
+    if stuck_c:
+        for i in range(3):
+            for j in range(n):
+                S[i, j] = J[i, j]
+            for j in range(3):
+                S[i, n + j] = -G[i, j]
+        r = 3
+    if stuck_g:
+        for i in range(3):
+            S[r + i, n + i] = 1.0
+    v = np.empty(m)
+    for i in range(n):
+        v[i] = y[n + i]
+    for i in range(3):
+        v[n + i] = y[2 * n + 3 + i]
+    # M^-1 S^T column by column, then the least-squares multipliers of S M^-1 S^T
+    Minv_St = np.empty((m, rows))
+    col = np.empty(m)
+    out = np.empty(m)
+    W = np.empty((m, m))
+    for r in range(rows):
+        for i in range(m):
+            col[i] = S[r, i]
+        if not _gauss(Mbar, col, out, W):
+            return math.nan
+        for i in range(m):
+            Minv_St[i, r] = out[i]
+    lhs = np.zeros((rows, rows))
+    rhs = np.zeros(rows)
+    for a in range(rows):
+        for c in range(rows):
+            acc = 0.0
+            for i in range(m):
+                acc += S[a, i] * Minv_St[i, c]
+            lhs[a, c] = acc
+        acc = 0.0
+        for i in range(m):
+            acc += S[a, i] * v[i]
+        rhs[a] = acc
+    lam = _sym_pinv_solve(lhs, rhs, 1e-12)
+    dv = np.zeros(m)
+    for i in range(m):
+        acc = 0.0
+        for r in range(rows):
+            acc += Minv_St[i, r] * lam[r]
+        dv[i] = acc
+    ke0 = 0.5 * _quad(Mbar, v)
+    for i in range(m):
+        v[i] -= dv[i]
+    if stuck_g:
+        for i in range(3):
+            v[n + i] = 0.0
+    for i in range(n):
+        y[n + i] = v[i]
+    for i in range(3):
+        y[2 * n + 3 + i] = v[n + i]
+    return ke0 - 0.5 * _quad(Mbar, v)
+
+
+@njit(cache=True)
+def _quad(M, v):
+    """v^T M v."""
+    m = v.shape[0]
+    acc = 0.0
+    for i in range(m):
+        row = 0.0
+        for j in range(m):
+            row += M[i, j] * v[j]
+        acc += v[i] * row
+    return acc
+
+
+@njit(cache=True)
+def _sym_pinv_solve(S, r, rcond):
+    """The minimum-norm least-squares solution of S x = r for a symmetric S (numpy.linalg.lstsq
+    with rcond): cyclic Jacobi eigen-decomposition S = V diag(w) V^T, then
+    x = V diag(1/w_i for |w_i| > rcond max|w|, else 0) V^T r (|w| are S's singular values)."""
+    m = S.shape[0]
+    A = S.copy()
+    V = np.zeros((m, m))
+    for i in range(m):
+        V[i, i] = 1.0
+    for _ in range(100):
+        off = 0.0
+        for p in range(m):
+            for q in range(p + 1, m):
+                off += A[p, q] * A[p, q]
+        diag = 0.0
+        for p in range(m):
+            diag += A[p, p] * A[p, p]
+        if off <= 1e-32 * diag or off == 0.0:
+            break
+        for p in range(m):
+            for q in range(p + 1, m):
+                apq = A[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(m):
+                    akp = A[k, p]
+                    akq = A[k, q]
+                    A[k, p] = c * akp - s * akq
+                    A[k, q] = s * akp + c * akq
+                for k in range(m):
+                    apk = A[p, k]
+                    aqk = A[q, k]
+                    A[p, k] = c * apk - s * aqk
+                    A[q, k] = s * apk + c * aqk
+                for k in range(m):
+                    vkp = V[k, p]
+                    vkq = V[k, q]
+                    V[k, p] = c * vkp - s * vkq
+                    V[k, q] = s * vkp + c * vkq
+    wmax = 0.0
+    for i in range(m):
+        wmax = max(wmax, abs(A[i, i]))
+    x = np.zeros(m)
+    for i in range(m):
+        w = A[i, i]
+        if abs(w) > rcond * wmax:
+            proj = 0.0
+            for k in range(m):
+                proj += V[k, i] * r[k]
+            proj /= w
+            for k in range(m):
+                x[k] += V[k, i] * proj
+    return x

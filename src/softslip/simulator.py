@@ -58,6 +58,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _kernels
 from .contact import ContactState
 from .control.base import Drive
 from .errors import ParameterError
@@ -72,6 +73,7 @@ MAX_SUBSTEPS = 400
 MIN_SUBSTEP = 1.0 / 256.0
 RESOLVED_COS2 = 0.81
 R_BOTTOM_OUT = 0.99  # contact radius / R beyond which the hemisphere is flattened
+_EMPTY = np.zeros(0)
 
 
 @dataclass
@@ -224,18 +226,14 @@ class Simulator:
                 return result
         self._from_cache = False
         sys = self.system
-        s_qr, s_vr, s_qo, s_vo, _ = self._sl
-        q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
         if sys.finger is not None:
-            terms = self._terms_at(q_r, v_r)
-            self._check_d(terms.d, t)
-            kin = sys.tip_kinematics(terms, v_r, q_o, v_o)
-            out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (kin[0], kin[2]))
+            q_r, v_r, q_o, v_o, terms, kin, out = self._drive_at(t, y)
             sol, modes, fbars = sys.solve(
                 q_r, v_r, q_o, v_o, out.tau0, out.K, stuck, frozen, terms, kin
             )
         else:
             out = None
+            q_o, v_o = y[self._sl[2]], y[self._sl[3]]
             sol, modes, fbars = sys.solve(None, None, q_o, v_o, None, None, stuck, frozen)
         if frozen is None and isinstance(stuck, list):
             # Table 1 may find a contact of exactly zero twist stationary: keep the flags in step
@@ -243,6 +241,17 @@ class Simulator:
                 if modes[i] == STATIONARY and (i == 1 or self.n):
                     stuck[i] = True
         return sol, modes, fbars, out
+
+    def _drive_at(self, t: float, y: np.ndarray):
+        """The finger's terms, the tip kinematics and the drive's output at (t, y)."""
+        sys = self.system
+        s_qr, s_vr, s_qo, s_vo, _ = self._sl
+        q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
+        terms = self._terms_at(q_r, v_r)
+        self._check_d(terms.d, t)
+        kin = sys.tip_kinematics(terms, v_r, q_o, v_o)
+        out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (kin[0], kin[2]))
+        return q_r, v_r, q_o, v_o, terms, kin, out
 
     def _terms_at(self, q_r: np.ndarray, v_r: np.ndarray) -> FingerTerms:
         """The plant's finger terms at (q_r, v_r), with d, d' from the contact constraint.
@@ -324,31 +333,33 @@ class Simulator:
         return tau, y_hi, loss_hi
 
     def _deriv(self, t, y, stuck, frozen):
-        """dy/dt at (t, y) under the frozen hypotheses (one solve of Eq. 26)."""
+        """dy/dt at (t, y) under the frozen hypotheses (one solve of Eq. 26).
+
+        With a finger this is System.stage_rates (compiled rows, Eq. 26, solve and rates in
+        one kernel call); where that gives up, the full solve reports the error.
+        """
+        if self.system.finger is not None:
+            _, _, _, _, terms, kin, out = self._drive_at(t, y)
+            yd = self.system.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
+            if yd is not None:
+                return yd
         return self._rates(y, self._eval(t, y, stuck, frozen)[0])
 
     def _rates(self, y, sol):
-        """dy/dt from a solution of Eq. 26 at state y: [q_r', q_r'', q_o', q_o'', powers]."""
-        n = self.n
-        s_qr, s_vr, s_qo, s_vo, s_e = self._sl
+        """dy/dt from a solution of Eq. 26 at state y: [q_r', q_r'', q_o', q_o'', powers]
+        (softslip._kernels.rates)."""
         yd = np.empty_like(y)
-        yd[s_qr] = y[s_vr]
-        yd[s_vr] = sol.qdd[:n] if n else 0.0
-        yd[s_qo] = y[s_vo]
-        # a stationary ground contact has exactly zero object acceleration (a regularised solve,
-        # system.REG_EPS, leaves O(1e-9) residues that would creep)
-        yd[s_vo] = 0.0 if sol.state_g == STATIONARY else sol.qodd
-        v_o = y[s_vo]
-        p_g = float(sol.F_g[:3] @ v_o)
-        if n:
-            yd[s_e] = (
-                float(sol.tau @ y[s_vr]),
-                float(sol.F_c[:3] @ sol.s_c),
-                p_g,
-                -self.system.finger.tip.C_eq * sol.d_dot**2,
-            )
+        if self.n:
+            qdd, tau, s_c = sol.qdd, sol.tau, sol.s_c
+            C_eq = self.system.finger.tip.C_eq
         else:
-            yd[s_e] = (0.0, 0.0, p_g, 0.0)
+            qdd = tau = _EMPTY
+            s_c = sol.s_c
+            C_eq = 0.0
+        _kernels.rates(
+            self.n, y, qdd, sol.qodd, sol.F_c, sol.F_g, tau, s_c, sol.state_g == STATIONARY,
+            C_eq, sol.d_dot, yd,
+        )
         return yd
 
     def _remember_start(self, t, y, sol, modes, fbars) -> None:
@@ -406,7 +417,6 @@ class Simulator:
     def _project(self, y, stuck):
         """Plastic-impulse projection making the sliding twist of stuck contacts exactly zero."""
         sys = self.system
-        n = self.n
         s_qr, s_vr, s_qo, s_vo, _ = self._sl
         if not any(stuck):
             return 0.0
@@ -415,32 +425,12 @@ class Simulator:
             y[s_vo] = 0.0
             return ke
         terms = self._terms_at(y[s_qr], y[s_vr])
-        Mbar = np.zeros((n + 3, n + 3))
-        Mbar[:n, :n] = terms.M[:n, :n]
-        Mbar[n:, n:] = sys.obj._M3
-        rows = []
-        if stuck[0]:
-            S = np.zeros((3, n + 3))
-            S[:, :n] = terms.J[:3, :n]
-            S[:, n:] = -sys.G(y[s_qo], terms.p_tip)
-            rows.append(S)
-        if stuck[1]:
-            S = np.zeros((3, n + 3))
-            S[:, n:] = np.eye(3)
-            rows.append(S)
-        S = np.vstack(rows)
-        v = np.concatenate([y[s_vr], y[s_vo]])
-        Minv_St = np.linalg.solve(Mbar, S.T)
-        # S M^-1 S^T is singular when the stuck contacts' constraints are dependent (a finger whose
-        # q1 drives both the azimuthal motion and the spin of the tip): least squares
-        dv = -Minv_St @ np.linalg.lstsq(S @ Minv_St, S @ v, rcond=1e-12)[0]
-        ke0 = 0.5 * float(v @ Mbar @ v)
-        v = v + dv
-        if stuck[1]:
-            v[n:] = 0.0  # the ground's constraint is v_o = 0 exactly, not to round-off
-        y[s_vr] = v[:n]
-        y[s_vo] = v[n:]
-        return ke0 - 0.5 * float(v @ Mbar @ v)
+        # dv = -M^-1 S^T (S M^-1 S^T)^+ S v: softslip._kernels.project
+        G = sys.G(y[s_qo], terms.p_tip)
+        loss = _kernels.project(terms.M, sys.obj._M3, terms.J, G, bool(stuck[0]), bool(stuck[1]), y)
+        if math.isnan(loss):
+            raise np.linalg.LinAlgError("Singular matrix (the projection's joint-space mass matrix)")
+        return loss
 
     # ------------------------------------------------------------------ guards
     def _check_stops(self, t, y, sol):

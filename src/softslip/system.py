@@ -87,8 +87,23 @@ def _law_row(law, mode: ContactState, ref, s: np.ndarray, mu: float, lam: float)
     return law.slippage(_continued(s, ref, lam), mu, lam)
 
 
-def _row_numbers(out: np.ndarray, row) -> None:
-    """A Table1Row as the numbers [beta_1, beta_21, beta_22 (3)] the compiled assembly takes."""
+def _f64(a) -> np.ndarray:
+    """a as a C-contiguous float64 array (one compiled specialisation of each kernel)."""
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _table1_numbers(out: np.ndarray, law, mode: ContactState, ref, s, mu: float, lam: float):
+    """Table 1's column for a hypothesis as the numbers [beta_1, beta_21, beta_22 (3)] of Eq. 7
+    that the compiled assembly takes (softslip._kernels.assemble_solve).
+
+    A law with ``compiled_rows`` (the ellipsoid) has them computed by
+    softslip._kernels.ellipsoid_row; any other law through its own methods (_law_row). Where
+    the compiled rows give up (a zero twist or wrench), the law's method raises its own error.
+    """
+    if getattr(law, "compiled_rows", False):
+        if _kernels.ellipsoid_row(int(mode), s if ref is None else ref, s, mu, lam, out):
+            return
+    row = _law_row(law, mode, ref, s, mu, lam)
     beta_22 = row.beta_22
     out[0], out[1], out[2], out[3], out[4] = row.beta_1, row.beta_21, beta_22[0], beta_22[1], beta_22[2]
 
@@ -181,8 +196,10 @@ class System:
         self.plane_z = self.obj.W
         self.n_solves = 0
         self._rows = np.zeros((2, 5))  # Table-1 rows [beta_1, beta_21, beta_22 (3)] per contact
-        self._modes = np.zeros(2, dtype=np.int64)
         self._work = np.empty((size, size))
+        self._x = np.empty(size)
+        self._hyp = np.zeros((2, 5))  # per contact [mode, compiled rows, reference (3)]
+        self._tau = np.empty(max(n, 0))
         self._init_pattern()
 
     # ------------------------------------------------------------------ kinematics
@@ -321,19 +338,64 @@ class System:
         terms, d, d_dot, s_c, Gm, lam_c, mu_c = t_pack
         # 4. tip law (Eq. 12.4), 5. ground law (Eq. 12.5): Table 1's rows as numbers (Eq. 7)
         rows = self._rows
-        _row_numbers(rows[0], _law_row(self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c))
-        _row_numbers(rows[1], _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g))
-        self._modes[0], self._modes[1] = mode_c, mode_g
+        _table1_numbers(rows[0], self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c)
+        _table1_numbers(rows[1], law_g, mode_g, fbar_g, v_o, mu_g, lam_g)
         # rows 1-3 (Eq. 12.1-12.3) and the solve: softslip._kernels.assemble_solve
         x = np.empty(A.shape[0])
-        solved, regularised = _kernels.assemble_solve(
+        code = _kernels.assemble_solve(
             A, b, terms.M, terms.h, terms.J, terms.Jdot_v, terms.J_t, v_r, q_o, v_o, terms.p_tip,
-            Gm, tau0, K, rows, self._modes, lam_c, lam_g, self.slip_kinematics == "consistent",
-            x, self._work,
+            Gm, _f64(tau0), _f64(K), rows, int(mode_c), int(mode_g), lam_c, lam_g,
+            self.slip_kinematics == "consistent", x, self._work,
         )
-        if not solved:
+        if code == _kernels.NEEDS_COND:
+            # two stationary contacts, coupled: regularise only if badly conditioned
+            singular = bool(np.linalg.cond(A) > COND_MAX)
+            code = _kernels.finish_solve(A, b, x, self._work, lam_c, lam_g, singular)
+        if code == _kernels.FAILED:
             x = _solve(A, b)  # numpy's LAPACK path decides (and raises its own error)
-        return x, terms, lam_g, mu_g, regularised
+        return x, terms, lam_g, mu_g, code == _kernels.SOLVED_REGULARISED
+
+    def stage_rates(self, y: np.ndarray, terms: FingerTerms, kin: tuple, tau0, K, frozen):
+        """dy/dt of the simulator's state y under frozen hypotheses, compiled end to end.
+
+        The same equations as :meth:`solve` with ``frozen`` followed by the simulator's rates
+        (softslip._kernels.stage_rates: Table-1 rows, Eq. 26, its solve, dy/dt), without the
+        Solution: the RK4 stages need only the rates. Returns None where the compiled path
+        gives up (a law or the elimination must report an error); the caller then solves
+        through :meth:`solve`, which raises it.
+        """
+        self.n_solves += 1
+        n = self.n
+        (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
+        v_o = y[2 * n + 3 : 2 * n + 6]
+        gnd = self.ground
+        lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
+        mu_g = frozen[2] if len(frozen) > 2 else gnd.mu_at(y[2 * n + 1])
+        s_c, Gm, lam_c = kin
+        mu_c = self.tip.mu
+        hyp, rows = self._hyp, self._rows
+        for c, law, mode, ref, s, mu, lam in (
+            (0, self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c),
+            (1, gnd.law, mode_g, fbar_g, v_o, mu_g, lam_g),
+        ):
+            hyp[c, 0] = int(mode)
+            compiled = getattr(law, "compiled_rows", False)
+            hyp[c, 1] = compiled
+            if compiled:
+                hyp[c, 2:5] = s if ref is None else ref
+            else:
+                _table1_numbers(rows[c], law, mode, ref, s, mu, lam)
+        yd = np.empty_like(y)
+        code = _kernels.stage_rates(
+            self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
+            terms.J_t, terms.p_tip, y, Gm, s_c, _f64(tau0), _f64(K), hyp, rows, mu_c, lam_c, mu_g, lam_g,
+            self.slip_kinematics == "consistent", self.finger.tip.C_eq, terms.d_dot,
+            self._tau, yd,
+        )
+        if code:
+            self.n_solves -= 1  # the caller's solve counts it
+            return None
+        return yd
 
     def tip_kinematics(self, terms: FingerTerms, v_r: np.ndarray, q_o: np.ndarray, v_o: np.ndarray):
         """(s_c, G, lambda_c): the tip's sliding twist (Eq. 11), the map G and lambda_c (Eq. 13).

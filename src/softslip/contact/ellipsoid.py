@@ -18,7 +18,13 @@ class EllipsoidLaw(FrictionLaw):
     In slippage (Eq. 5) ``[f_x, f_y, m_z] = -mu N [x', y', lambda^2 theta'] / |s'|_lambda`` with
     ``|s'|_lambda = sqrt(x'^2 + y'^2 + lambda^2 theta'^2)``: the wrench lies on the surface and is
     the normal-cone (maximum-dissipation) response to the sliding twist.
+
+    ``compiled_rows``: the step loop computes this law's Table-1 rows with the compiled
+    softslip._kernels.ellipsoid_row (the same arithmetic as :meth:`slippage`,
+    :meth:`stationary`, :meth:`incipient`). A subclass that changes a row sets it False.
     """
+
+    compiled_rows = True
 
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
         # Table 1: A = mu |s'|^-1 [x', y', lambda^2 theta']

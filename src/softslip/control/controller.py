@@ -169,7 +169,7 @@ class SlipController(Drive):
                                        self._W3, tau_ff, K):
             qdd = self._damped_qdd(J_t, rhs, q_r, v_r)
             tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]
-            K = -mt.J[:, :n].T
+            K = np.ascontiguousarray(-mt.J[:, :n].T)
         if self.reading == "same-step":
             return DriveOutput(tau_ff, K, a, x_des, N_des)
         return DriveOutput(tau_ff + K @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
