@@ -146,6 +146,25 @@ def _gauss(A, b, x, W):
 
 
 @njit(cache=True)
+def paper_command(x_des, xd_des, xdd_des, q_o, v_o, v_r, p_tip, J_t_plant, d_des, plane_z,
+                  K_Tv, K_Tp, K_Nv, K_Np, Jt_dot_v, a, rhs):
+    """The commanded tip acceleration a of Eq. 20-21, 24 and rhs = a - J_t' q_r' (Eq. 19).
+
+    Tangential rows track the OBJECT: ``a_T = X''_des + K_Tv (X'_des - X'_o) + K_Tp (X_des - X_o)``;
+    the normal row holds the tip centre at d_des above the contact plane (Eq. 24, X'_des,N = 0):
+    ``a_N = K_Nv (0 - z_t') + K_Np (z_c + d_des - z_t)``, with z_t, z_t' of the plant's tip.
+    """
+    for k in range(2):
+        a[k] = xdd_des[k] + K_Tv * (xd_des[k] - v_o[k]) + K_Tp * (x_des[k] - q_o[k])
+    zd_t = 0.0
+    for j in range(v_r.shape[0]):
+        zd_t += J_t_plant[2, j] * v_r[j]
+    a[2] = K_Nv * (0.0 - zd_t) + K_Np * (plane_z + d_des - p_tip[2])
+    for k in range(3):
+        rhs[k] = a[k] - Jt_dot_v[k]
+
+
+@njit(cache=True)
 def exact_torque(J_t, rhs, M, h, J, sigma_min, qdd, W, tau_ff, K):
     """Eq. 18-19 for a 3x3 J_t that surely has sigma_3 >= sigma_min; False when not sure.
 
@@ -349,7 +368,7 @@ def stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp
                 mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, tau, yd):
     """One RK4 stage under frozen Table-1 hypotheses: rows, Eq. 26, its solve and dy/dt.
 
-    ``hyp[c] = [mode, compiled, ref (3)]`` per contact (tip c = 0, ground c = 1): compiled
+    ``hyp[c] = [mode, compiled, ref (3), no ref]`` per contact (tip c = 0, ground c = 1): compiled
     rows come from :func:`ellipsoid_row`, the others are given in ``rows[c]`` (Eq. 7 numbers
     of any friction law). Then :func:`assemble_solve`, tau = tau0 + K F_c, and :func:`rates`.
     Returns 0, or 1 (a law row the Python law must report) or 2 (an elimination that numpy
@@ -362,7 +381,8 @@ def stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp
             s = s_c if c == 0 else v_o
             mu = mu_c if c == 0 else mu_g
             lam = lam_c if c == 0 else lam_g
-            if not ellipsoid_row(int(hyp[c, 0]), hyp[c, 2:5], s, mu, lam, rows[c]):
+            ref = s if hyp[c, 5] != 0.0 else hyp[c, 2:5]
+            if not ellipsoid_row(int(hyp[c, 0]), ref, s, mu, lam, rows[c]):
                 return 1
     mode_g = int(hyp[1, 0])
     code = assemble_solve(A, b, M, h, J, Jdot_v, J_t, y[n : 2 * n], y[2 * n : 2 * n + 3], v_o,

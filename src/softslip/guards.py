@@ -48,6 +48,10 @@ DEFAULT_BOUNDS = Bounds()
 
 
 def _first_nonfinite(name: str, arr) -> str | None:
+    # fast path, once per grid step: a finite sum means every entry is finite (an overflowing
+    # sum of finite entries falls through to the exact test below)
+    if math.isfinite(arr if isinstance(arr, float) else float(np.sum(arr))):
+        return None
     a = np.atleast_1d(np.asarray(arr, dtype=float))
     bad = np.flatnonzero(~np.isfinite(a))
     if bad.size:

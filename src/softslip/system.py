@@ -198,7 +198,11 @@ class System:
         self._rows = np.zeros((2, 5))  # Table-1 rows [beta_1, beta_21, beta_22 (3)] per contact
         self._work = np.empty((size, size))
         self._x = np.empty(size)
-        self._hyp = np.zeros((2, 5))  # per contact [mode, compiled rows, reference (3)]
+        # per contact [mode, compiled rows, reference (3), no reference] (stage_rates)
+        self._hyp = np.zeros((2, 6))
+        self._hyp_of = None
+        self._hyp_compiled = False
+        self._lam_g = math.nan
         self._tau = np.empty(max(n, 0))
         self._init_pattern()
 
@@ -366,25 +370,20 @@ class System:
         """
         self.n_solves += 1
         n = self.n
-        (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
-        v_o = y[2 * n + 3 : 2 * n + 6]
-        gnd = self.ground
-        lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
-        mu_g = frozen[2] if len(frozen) > 2 else gnd.mu_at(y[2 * n + 1])
         s_c, Gm, lam_c = kin
-        mu_c = self.tip.mu
-        hyp, rows = self._hyp, self._rows
-        for c, law, mode, ref, s, mu, lam in (
-            (0, self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c),
-            (1, gnd.law, mode_g, fbar_g, v_o, mu_g, lam_g),
-        ):
-            hyp[c, 0] = int(mode)
-            compiled = getattr(law, "compiled_rows", False)
-            hyp[c, 1] = compiled
-            if compiled:
-                hyp[c, 2:5] = s if ref is None else ref
-            else:
-                _table1_numbers(rows[c], law, mode, ref, s, mu, lam)
+        if frozen is not self._hyp_of:
+            self._set_hypotheses(frozen)
+        hyp, rows, gnd = self._hyp, self._rows, self.ground
+        mu_c, lam_g = self.tip.mu, self._lam_g
+        mu_g = frozen[2] if len(frozen) > 2 else gnd.mu_at(y[2 * n + 1])
+        if not self._hyp_compiled:
+            # a law without compiled rows: its Table-1 numbers at this state
+            (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
+            if not hyp[0, 1]:
+                _table1_numbers(rows[0], self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c)
+            if not hyp[1, 1]:
+                v_o = y[2 * n + 3 : 2 * n + 6]
+                _table1_numbers(rows[1], gnd.law, mode_g, fbar_g, v_o, mu_g, lam_g)
         yd = np.empty_like(y)
         code = _kernels.stage_rates(
             self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
@@ -396,6 +395,26 @@ class System:
             self.n_solves -= 1  # the caller's solve counts it
             return None
         return yd
+
+    def _set_hypotheses(self, frozen) -> None:
+        """hyp = [mode, compiled rows, reference (3)] per contact for stage_rates (kept while the
+        same frozen hypotheses are used: the stages and locator iterations of a trial step)."""
+        (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
+        hyp = self._hyp
+        gnd = self.ground
+        self._lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
+        compiled_all = True
+        for c, law, mode, ref in ((0, self.tip.law, mode_c, fbar_c), (1, gnd.law, mode_g, fbar_g)):
+            compiled = bool(getattr(law, "compiled_rows", False))
+            compiled_all = compiled_all and compiled
+            hyp[c, 0] = int(mode)
+            hyp[c, 1] = compiled
+            # a slippage hypothesis without a reference twist continues its own twist
+            hyp[c, 5] = ref is None
+            if ref is not None:
+                hyp[c, 2:5] = ref
+        self._hyp_compiled = compiled_all
+        self._hyp_of = frozen
 
     def tip_kinematics(self, terms: FingerTerms, v_r: np.ndarray, q_o: np.ndarray, v_o: np.ndarray):
         """(s_c, G, lambda_c): the tip's sliding twist (Eq. 11), the map G and lambda_c (Eq. 13).

@@ -47,11 +47,17 @@ from .paths import Path
 READINGS = ("same-step", "delayed")
 
 
+_KERNELS = None
+
+
 def _kernels():
     """softslip._kernels, imported on first use (numba is not needed to build a controller)."""
-    from .. import _kernels as k
+    global _KERNELS
+    if _KERNELS is None:
+        from .. import _kernels as k
 
-    return k
+        _KERNELS = k
+    return _KERNELS
 
 
 @functools.lru_cache(maxsize=8)
@@ -148,24 +154,26 @@ class SlipController(Drive):
         model = self.model if self.model is not None else self._plant
         mt = terms if model is self._plant else model.compute(q_r, v_r, terms.d, terms.d_dot)
         x_des, xd_des, xdd_des = self.path.evaluate(t)
-        a = np.empty(3)
-        a[:2] = xdd_des + g.K_Tv * (xd_des - v_o[:2]) + g.K_Tp * (x_des - q_o[:2])
         # Phi(delta_s, t) = max over [0, t] (Eq. 22): the stored maximum of the grid points,
         # combined with the current delta_s, so that Phi is a continuous function of the state
         Phi = max(self.Phi, self.delta_s(slip))
         N_des = self.N_ini + g.K_s * Phi
         d_des = model.tip.d_of_N(N_des)
-        z_t = terms.p_tip[2]
-        zd_t = terms.J_t[2] @ v_r
-        a[2] = g.K_Nv * (0.0 - zd_t) + g.K_Np * (plane_z + d_des - z_t)
         n = model.n
-        rhs = a - mt.Jt_dot_v
         J_t = mt.J_t
+        # Eq. 20-21, 24: the commanded acceleration a and rhs = a - J_t' q_r' (compiled)
+        kernels = _kernels()
+        a = np.empty(3)
+        rhs = np.empty(3)
+        kernels.paper_command(
+            x_des, xd_des, xdd_des, q_o, v_o, v_r, terms.p_tip, terms.J_t, d_des, plane_z,
+            g.K_Tv, g.K_Tp, g.K_Nv, g.K_Np, mt.Jt_dot_v, a, rhs,
+        )
         tau_ff = np.empty(n)
         K = np.empty((n, 4))
         # Eq. 18-19 with an exact inverse while J_t is surely well conditioned (compiled:
         # softslip._kernels.exact_torque), else the SVD's damped inverse
-        if not _kernels().exact_torque(J_t, rhs, mt.M, mt.h, mt.J, self.sigma_min, self._qdd,
+        if not kernels.exact_torque(J_t, rhs, mt.M, mt.h, mt.J, self.sigma_min, self._qdd,
                                        self._W3, tau_ff, K):
             qdd = self._damped_qdd(J_t, rhs, q_r, v_r)
             tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]

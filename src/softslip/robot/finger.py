@@ -29,11 +29,17 @@ from ..tip import SoftTip
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+_KERNELS = None
+
+
 def _kernels():
     """softslip._kernels, imported on first use (numba is not needed to build or inspect)."""
-    from .. import _kernels as k
+    global _KERNELS
+    if _KERNELS is None:
+        from .. import _kernels as k
 
-    return k
+        _KERNELS = k
+    return _KERNELS
 
 
 @dataclass
