@@ -9,6 +9,14 @@ tolerance (relative 1e-6, or absolute 1e-9 for values near zero). Status strings
 identical. Exit code 0 when everything agrees, 1 otherwise.
 
     python benchmarks/compare_commits.py [--base 99d3309] [--s3-samples 5] [--only NAME ...]
+        [--ulp-probe]
+
+``--ulp-probe`` runs the base a second time with the tip's friction coefficient one ulp higher
+(2.2e-16 relative) and prints, for every quantity outside the tolerance, how far the base itself
+moves under that round-off-sized change. Some scenarios (a slowly sliding contact that RK4 with
+the stiff friction direction resolves only at dt/256, then sticks) amplify round-off to 1e-5:
+there no reordering of floating-point sums can stay within 1e-6, and the probe shows it. The exit
+code stays strict (1 when any quantity is outside the tolerance).
 
 Compared per run: ``status``, ``t_reached``, every entry of ``metrics`` and the integrator's
 counters (events, sub-steps, regularised solves).
@@ -31,9 +39,10 @@ ABS_TOL = 1e-9
 
 # runs in the subprocess: argv = [tree, names...]; prints one JSON object on the last line
 _WORKER = r"""
-import copy, json, sys, time
+import copy, json, os, sys, time
 from pathlib import Path
 tree = Path(sys.argv[1]).resolve()
+NUDGE = os.environ.get("SOFTSLIP_COMPARE_NUDGE") == "1"
 import softslip
 src = Path(softslip.__file__).resolve()
 if tree not in src.parents:
@@ -56,6 +65,10 @@ for name in sys.argv[3:]:
     else:
         jobs.append((name, sc))
     for label, job in jobs:
+        if NUDGE:  # --ulp-probe: the tip's (else the ground's) mu one ulp up
+            import math
+            key = "tip" if job.params.get("finger") else "ground"
+            job = job.with_overrides({f"{key}.mu": math.nextafter(job.params[key]["mu"], math.inf)})
         t0 = time.perf_counter()
         run = run_scenario(job)
         s = run.summary
@@ -125,11 +138,18 @@ def builtin_names(tree: Path) -> list[str]:
     return sorted(p.stem for p in (tree / "src/softslip/scenarios").glob("*.toml"))
 
 
-def run_tree(tree: Path, names: list[str], n_s3: int) -> dict:
-    """Run the scenarios with ``tree/src`` first on the path; return the worker's JSON."""
+def run_tree(tree: Path, names: list[str], n_s3: int, nudge: bool = False) -> dict:
+    """Run the scenarios with ``tree/src`` first on the path; return the worker's JSON.
+
+    nudge: run each scenario with its tip's mu (the ground's without a finger) one ulp higher
+    (``math.nextafter``): the base's own sensitivity to a round-off-sized change (--ulp-probe).
+    """
+    env = _env(tree)
+    if nudge:
+        env["SOFTSLIP_COMPARE_NUDGE"] = "1"
     proc = subprocess.run(
         [sys.executable, "-c", _WORKER, str(tree), str(n_s3), *names],
-        env=_env(tree),
+        env=env,
         cwd=tempfile.gettempdir(),  # not the repo: nothing is imported from the current folder
         capture_output=True,
         text=True,
@@ -211,6 +231,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--rounds", type=int, default=3, help="rounds for --speed (default 3)")
     ap.add_argument("--speed-only", action="store_true", help="skip the metric comparison")
+    ap.add_argument(
+        "--ulp-probe", action="store_true",
+        help="also run the base with mu one ulp higher and show, for each quantity outside the "
+        "tolerance, how far the base itself moves under that round-off-sized change",
+    )
     args = ap.parse_args(argv)
     head = args.head.resolve()
     names = args.only or builtin_names(head)
@@ -238,6 +263,7 @@ def main(argv: list[str] | None = None) -> int:
             names = [n for n in names if n not in added]
         base = run_tree(base_tree, names, args.s3_samples)
         new = run_tree(head, names, args.s3_samples)
+        probe = run_tree(base_tree, names, args.s3_samples, nudge=True) if args.ulp_probe else None
     print(f"base: {args.base} ({base['_softslip_file']})")
     print(f"head: {head} ({new['_softslip_file']})")
     rows = compare(base, new)
@@ -251,6 +277,24 @@ def main(argv: list[str] | None = None) -> int:
             f"  {rel:>9s}  {'yes' if r['ok'] else 'NO'}"
         )
     bad = [r for r in rows if not r["ok"]]
+    if probe is not None and bad:
+        spread = {(r["run"], r["key"]): r for r in compare(base, probe)}
+        print(
+            "\n--ulp-probe: quantities outside the tolerance, and the base's own change when its "
+            "mu moves one ulp (round-off: the head's difference is at most 10 times that change)"
+        )
+        print(f"{'run':{w}s}  {'quantity':{k}s}  {'head rel diff':>13s}  {'base 1-ulp rel':>14s}  verdict")
+        for r in bad:
+            p = spread.get((r["run"], r["key"]))
+            prel = p["rel"] if p is not None else None
+            verdict = (
+                "round-off" if r["rel"] is not None and prel is not None and r["rel"] <= 10 * prel
+                else "NO"
+            )
+            r["base_ulp_rel"], r["verdict"] = prel, verdict
+            prs = "" if prel is None else f"{prel:.1e}"
+            rs = "" if r["rel"] is None else f"{r['rel']:.1e}"
+            print(f"{r['run']:{w}s}  {r['key']:{k}s}  {rs:>13s}  {prs:>14s}  {verdict}")
     worst = max((r["rel"] for r in rows if r["rel"] is not None), default=0.0)
     print(
         f"\n{len(rows)} quantities over {len({r['run'] for r in rows})} runs; "

@@ -114,3 +114,36 @@ def test_no_python_objects_outlive_a_step(setup) -> None:
         held_growth,
         record_growth,
     )
+
+
+def test_rk4_stages_take_the_compiled_path_without_python_solutions(monkeypatch) -> None:
+    """The RK4 stages under frozen hypotheses are one compiled call each (System.stage_rates):
+    no Solution object and no Table-1 procedure in Python. Only the grid point's Table-1 solve
+    and the stationary contacts' step-end test build a Solution, about one per step; every
+    other Eq. 26 solve of paper-s1 is a compiled stage."""
+    from softslip.system import System
+
+    setup = build(load_scenario("paper-s1"))
+    counts = {"solve": 0, "stage": 0}
+    solve, stage = System.solve, System.stage_rates
+
+    def counted_solve(self, *a, **k):
+        counts["solve"] += 1
+        return solve(self, *a, **k)
+
+    def counted_stage(self, *a, **k):
+        counts["stage"] += 1
+        out = stage(self, *a, **k)
+        assert out is not None  # the compiled path never gave up on this run
+        return out
+
+    monkeypatch.setattr(System, "solve", counted_solve)
+    monkeypatch.setattr(System, "stage_rates", counted_stage)
+    _, run = _run(setup)
+    assert run.ok, run.status
+    per_step_solutions = counts["solve"] / run.n_steps
+    per_step_stages = counts["stage"] / run.n_steps
+    # 3 fresh stages per trial step (the first reuses the grid solve), more on split steps and
+    # in the event locators (4.4 per step over paper-s1's 2 s)
+    assert 3.0 <= per_step_stages <= 5.0, per_step_stages
+    assert per_step_solutions <= 1.5, per_step_solutions

@@ -1,0 +1,173 @@
+"""The compiled kernels of the step loop (softslip._kernels) against independent computations.
+
+Each kernel is checked against numpy (LAPACK solves and least squares), the friction law's own
+Python methods, or the physics it encodes (the plastic impulse leaves the stuck contacts exactly
+at rest and never adds energy; Eq. 19 holds after the controller's inverse).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from softslip import _kernels as K
+from softslip.build import build
+from softslip.contact.ellipsoid import EllipsoidLaw
+from softslip.scenario import load_scenario
+from softslip.simulator import Simulator
+from softslip.system import INCIPIENT, SLIPPAGE, STATIONARY, _continued
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return build(load_scenario("paper-s1").with_overrides({"sim.t_end": 0.05}))
+
+
+def test_gaussian_elimination_agrees_with_lapack_and_reports_a_zero_pivot() -> None:
+    rng = np.random.default_rng(0)
+    for m in (3, 8, 18):
+        for _ in range(20):
+            A = rng.standard_normal((m, m)) + m * np.eye(m) * rng.uniform(0.0, 1.0)
+            b = rng.standard_normal(m)
+            x, W = np.empty(m), np.empty((m, m))
+            assert K._gauss(A, b, x, W)
+            ref = np.linalg.solve(A, b)
+            # backward-stable solves of a system of condition c agree to ~ c eps
+            c = np.linalg.cond(A)
+            np.testing.assert_allclose(x, ref, rtol=0, atol=1e3 * c * 2.2e-16 * np.abs(ref).max())
+    A = np.ones((3, 3))  # rank 1: an exactly zero pivot
+    assert not K._gauss(A, np.ones(3), np.empty(3), np.empty((3, 3)))
+
+
+def test_symmetric_pseudo_inverse_solve_is_numpys_minimum_norm_least_squares() -> None:
+    rng = np.random.default_rng(1)
+    for m, rank in ((3, 3), (3, 2), (6, 4), (6, 5), (6, 6)):
+        for _ in range(10):
+            B = rng.standard_normal((m, rank))
+            S = B @ B.T  # symmetric positive semi-definite of the given rank
+            r = rng.standard_normal(m)
+            x = K._sym_pinv_solve(S, r, 1e-12)
+            ref = np.linalg.lstsq(S, r, rcond=1e-12)[0]
+            np.testing.assert_allclose(x, ref, rtol=0, atol=1e-8 * max(1.0, np.abs(ref).max()))
+
+
+def _fresh_state(sim, setup, rng):
+    n = sim.n
+    y = np.zeros(sim.size)
+    y[:n] = setup.x0.q_r + 0.002 * rng.standard_normal(n)  # the tip stays pressed
+    y[n : 2 * n] = 0.3 * rng.standard_normal(n)
+    y[2 * n : 2 * n + 3] = setup.x0.q_o + 0.01 * rng.standard_normal(3)
+    y[2 * n + 3 : 2 * n + 6] = 0.05 * rng.standard_normal(3)
+    return y
+
+
+@pytest.mark.parametrize("stuck", [(True, False), (False, True), (True, True)])
+def test_projection_stops_the_stuck_contacts_and_removes_the_kinetic_energy_it_reports(
+    setup, stuck
+) -> None:
+    """The plastic impulse (dv = -M^-1 S^T (S M^-1 S^T)^+ S v) against numpy, and its physics:
+    the stuck contacts' sliding twist is zero after it, and the reported loss is the drop of
+    the kinetic energy 1/2 v^T diag(M_r, M_o) v, never negative."""
+    sim = Simulator(setup.system, setup.controller)
+    system, n = setup.system, sim.n
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        y = _fresh_state(sim, setup, rng)
+        terms = sim._terms_at(y[:n], y[n : 2 * n])
+        M, J = terms.M[:n, :n].copy(), terms.J[:3, :n].copy()
+        G = system.G(y[2 * n : 2 * n + 3], terms.p_tip.copy())
+        Mbar = np.zeros((n + 3, n + 3))
+        Mbar[:n, :n], Mbar[n:, n:] = M, system.obj._M3
+        rows = []
+        if stuck[0]:
+            rows.append(np.hstack([J, -G]))
+        if stuck[1]:
+            rows.append(np.hstack([np.zeros((3, n)), np.eye(3)]))
+        S = np.vstack(rows)
+        v = np.concatenate([y[n : 2 * n], y[2 * n + 3 : 2 * n + 6]])
+        Minv_St = np.linalg.solve(Mbar, S.T)
+        v_ref = v - Minv_St @ np.linalg.lstsq(S @ Minv_St, S @ v, rcond=1e-12)[0]
+        y_new = y.copy()
+        loss = sim._project(y_new, list(stuck))
+        v_new = np.concatenate([y_new[n : 2 * n], y_new[2 * n + 3 : 2 * n + 6]])
+        np.testing.assert_allclose(v_new, v_ref, rtol=0, atol=1e-10 * np.abs(v).max())
+        assert np.abs(S @ v_new).max() <= 1e-12 * np.abs(v).max()
+        ke = 0.5 * v @ Mbar @ v - 0.5 * v_new @ Mbar @ v_new
+        assert loss >= 0.0
+        assert math.isclose(loss, ke, rel_tol=1e-9, abs_tol=1e-15)
+        # the position part and the energy integrals are untouched
+        np.testing.assert_array_equal(y_new[:n], y[:n])
+        np.testing.assert_array_equal(y_new[2 * n : 2 * n + 3], y[2 * n : 2 * n + 3])
+
+
+def test_compiled_ellipsoid_rows_are_the_laws_own_rows() -> None:
+    law = EllipsoidLaw()
+    rng = np.random.default_rng(4)
+    out = np.empty(5)
+    for _ in range(50):
+        mu, lam = rng.uniform(0.05, 1.0), rng.uniform(1e-3, 0.05)
+        s, ref = rng.standard_normal(3), rng.standard_normal(3)
+        assert K.ellipsoid_row(int(STATIONARY), ref, s, mu, lam, out)
+        row = law.stationary()
+        np.testing.assert_array_equal(out, [row.beta_1, row.beta_21, *row.beta_22])
+        assert K.ellipsoid_row(int(INCIPIENT), ref, s, mu, lam, out)
+        row = law.incipient(ref, mu, lam)
+        np.testing.assert_allclose(out, [row.beta_1, row.beta_21, *row.beta_22], rtol=1e-15)
+        # slippage continued through a reversal against the step's start twist
+        assert K.ellipsoid_row(int(SLIPPAGE), ref, s, mu, lam, out)
+        row = law.slippage(_continued(s, ref, lam), mu, lam)
+        np.testing.assert_allclose(out, [row.beta_1, row.beta_21, *row.beta_22], rtol=1e-15)
+        # the row lies on the limit surface: |beta_22|, scaled like a wrench, has size mu
+        f = out[2:]
+        assert math.isclose(math.hypot(f[0], f[1], f[2] / lam), mu, rel_tol=1e-12)
+    # where the law raises (zero twist, zero wrench) the compiled rows give up
+    assert not K.ellipsoid_row(int(SLIPPAGE), np.zeros(3), np.zeros(3), 0.5, 0.01, out)
+    assert not K.ellipsoid_row(int(INCIPIENT), np.zeros(3), np.ones(3), 0.5, 0.01, out)
+
+
+def test_compiled_stage_rates_equal_the_full_solve_and_its_rates(setup) -> None:
+    """System.stage_rates (one kernel call) against System.solve + Simulator._rates (the
+    Solution path) under the same frozen hypotheses, at random sliding states."""
+    sim = Simulator(setup.system, setup.controller)
+    sim.drive.reset()
+    sim.drive.bind(setup.system.finger)
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(10):
+        y = _fresh_state(sim, setup, rng)
+        sim._from_cache = False
+        sol, modes, fbars, _ = sim._eval(0.01, y, [False, False])
+        frozen = (modes, fbars, setup.system.ground.mu_at(y[2 * sim.n + 1]))
+        _, _, _, _, terms, kin, out = sim._drive_at(0.01, y)
+        fast = setup.system.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
+        assert fast is not None
+        full = sim._rates(y, sim._eval(0.01, y, (False, False), frozen)[0])
+        np.testing.assert_allclose(fast, full, rtol=1e-10, atol=1e-12 * np.abs(full).max())
+        checked += 1
+    assert checked == 10
+
+
+def test_exact_torque_satisfies_eq_19_and_declines_a_near_singular_jacobian() -> None:
+    rng = np.random.default_rng(6)
+    qdd, W, tau, Km = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty((3, 4))
+    for _ in range(20):
+        J_t = rng.standard_normal((3, 3))
+        rhs = rng.standard_normal(3)
+        M = np.eye(4)
+        M[:3, :3] += 0.1 * np.eye(3)
+        h = rng.standard_normal(4)
+        J = rng.standard_normal((4, 4))
+        sv = np.linalg.svd(J_t, compute_uv=False)
+        ok = K.exact_torque(J_t, rhs, M, h, J, 1e-3, qdd, W, tau, Km)
+        if not ok:  # only when the bound 2|det| / |J|_F^2 is inconclusive
+            assert 2 * abs(np.linalg.det(J_t)) < 1e-3 * (J_t**2).sum() * (1 + 1e-9)
+            continue
+        assert sv[-1] >= 1e-3
+        np.testing.assert_allclose(J_t @ qdd, rhs, rtol=0, atol=1e-12 * np.abs(rhs).max() / sv[-1])
+        np.testing.assert_allclose(tau, M[:3, :3] @ qdd + h[:3], rtol=1e-14, atol=1e-14)
+        np.testing.assert_array_equal(Km, -J[:, :3].T)
+    J_t = np.diag([1.0, 1.0, 1e-4])  # sigma_3 below sigma_min: the SVD path decides
+    assert not K.exact_torque(J_t, np.ones(3), np.eye(4), np.zeros(4), np.ones((4, 4)), 1e-3,
+                              qdd, W, tau, Km)
