@@ -86,6 +86,7 @@ print(json.dumps(out))
 
 
 # runs in the subprocess: argv = [tree, name, repeat]; best-of-repeat Simulator.run wall time
+# after a 10-step warm-up run
 _TIMER = r"""
 import sys, time
 from pathlib import Path
@@ -96,6 +97,10 @@ from softslip.build import build
 from softslip.scenario import load_scenario
 from softslip.simulator import Simulator
 setup = build(load_scenario(sys.argv[2]))
+# warm-up: 10 steps, so that one-off costs (loading compiled kernels from their cache, first
+# calls) stay out of the per-step figure; both trees get the same
+warm = build(load_scenario(sys.argv[2]).with_overrides({"sim.t_end": 10 * setup.dt}))
+Simulator(warm.system, warm.controller).run(warm.x0, warm.dt, warm.t_end)
 best = float("inf")
 for _ in range(int(sys.argv[3])):
     sim = Simulator(setup.system, setup.controller)

@@ -554,3 +554,55 @@ def _sym_pinv_solve(S, r, rcond):
             for k in range(m):
                 x[k] += V[k, i] * proj
     return x
+
+
+# layout of the paper controller's command vector (SlipController.compiled_command)
+CMD_X, CMD_XD, CMD_XDD = 0, 2, 4
+CMD_KTV, CMD_KTP, CMD_KNV, CMD_KNP, CMD_KS, CMD_NINI, CMD_PHI = 6, 7, 8, 9, 10, 11, 12
+CMD_LOGC, CMD_GAMMA, CMD_R, CMD_SIGMA_MIN, CMD_SIZE = 13, 14, 15, 16, 17
+
+
+@njit(cache=True)
+def paper_stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, y, cmd, hyp, rows,
+                      mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, plane_z, tau, yd):
+    """One RK4 stage of the plant under the paper's same-step controller, in one call.
+
+    The tip kinematics (Eq. 11), the slip-reducing normal force (Eq. 22-23, 25:
+    Phi = max(Phi_grid, delta_s), N_des = N_ini + K_s Phi, r = c N_des^gamma,
+    d_des = sqrt(R^2 - r^2), SlipController.output and SoftTip.d_of_N), the commanded
+    acceleration (:func:`paper_command`), the exact torque (:func:`exact_torque`, Eq. 18-19)
+    and :func:`stage_rates`. ``cmd`` holds the path's X_des, X'_des, X''_des at t, the gains and
+    the tip's constants (CMD_* indices). Returns stage_rates' codes, or 3 where the controller
+    must decide in Python (an N_des the tip cannot carry, a J_t that is not surely well
+    conditioned): the caller then takes the generic path, which raises or damps.
+    """
+    n = J.shape[1] - 1
+    v_r = y[n : 2 * n]
+    q_o = y[2 * n : 2 * n + 3]
+    v_o = y[2 * n + 3 : 2 * n + 6]
+    G = np.empty((3, 3))
+    s_c = np.empty(3)
+    tip_kinematics(J, p_tip, v_r, q_o, v_o, consistent, G, s_c)
+    delta_s = math.sqrt(s_c[0] * s_c[0] + s_c[1] * s_c[1] + (lam_c * s_c[2]) * (lam_c * s_c[2]))
+    Phi = max(cmd[CMD_PHI], delta_s)
+    N_des = cmd[CMD_NINI] + cmd[CMD_KS] * Phi
+    if not N_des > 0.0:
+        return 3
+    R = cmd[CMD_R]
+    r = math.exp(cmd[CMD_LOGC] + cmd[CMD_GAMMA] * math.log(N_des))
+    if r >= R:
+        return 3
+    d_des = math.sqrt((R - r) * (R + r))
+    a = np.empty(3)
+    rhs = np.empty(3)
+    paper_command(cmd[CMD_X : CMD_X + 2], cmd[CMD_XD : CMD_XD + 2], cmd[CMD_XDD : CMD_XDD + 2],
+                  q_o, v_o, v_r, p_tip, J_t, d_des, plane_z, cmd[CMD_KTV], cmd[CMD_KTP],
+                  cmd[CMD_KNV], cmd[CMD_KNP], Jt_dot_v, a, rhs)
+    qdd = np.empty(3)
+    W3 = np.empty((3, 3))
+    tau0 = np.empty(n)
+    K = np.empty((n, 4))
+    if not exact_torque(J_t, rhs, M, h, J, cmd[CMD_SIGMA_MIN], qdd, W3, tau0, K):
+        return 3
+    return stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp, rows,
+                       mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, tau, yd)

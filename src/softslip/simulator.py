@@ -336,11 +336,21 @@ class Simulator:
         """dy/dt at (t, y) under the frozen hypotheses (one solve of Eq. 26).
 
         With a finger this is System.stage_rates (compiled rows, Eq. 26, solve and rates in
-        one kernel call); where that gives up, the full solve reports the error.
+        one kernel call; with the paper controller's compiled command, the tip kinematics and
+        the controller too); where that gives up, the full solve decides or reports.
         """
-        if self.system.finger is not None:
-            _, _, _, _, terms, kin, out = self._drive_at(t, y)
-            yd = self.system.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
+        sys = self.system
+        if sys.finger is not None:
+            # a drive that offers a compiled command (the paper controller) is compiled too
+            command = getattr(self.drive, "compiled_command", None)
+            command = command(t, sys.finger) if command is not None else None
+            if command is not None:
+                terms = self._terms_at(y[self._sl[0]], y[self._sl[1]])
+                self._check_d(terms.d, t)
+                yd = sys.stage_rates(y, terms, None, None, None, frozen, command)
+            else:
+                _, _, _, _, terms, kin, out = self._drive_at(t, y)
+                yd = sys.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
             if yd is not None:
                 return yd
         return self._rates(y, self._eval(t, y, stuck, frozen)[0])

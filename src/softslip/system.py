@@ -359,24 +359,33 @@ class System:
             x = _solve(A, b)  # numpy's LAPACK path decides (and raises its own error)
         return x, terms, lam_g, mu_g, code == _kernels.SOLVED_REGULARISED
 
-    def stage_rates(self, y: np.ndarray, terms: FingerTerms, kin: tuple, tau0, K, frozen):
+    def stage_rates(self, y: np.ndarray, terms: FingerTerms, kin, tau0, K, frozen, command=None):
         """dy/dt of the simulator's state y under frozen hypotheses, compiled end to end.
 
         The same equations as :meth:`solve` with ``frozen`` followed by the simulator's rates
         (softslip._kernels.stage_rates: Table-1 rows, Eq. 26, its solve, dy/dt), without the
-        Solution: the RK4 stages need only the rates. Returns None where the compiled path
-        gives up (a law or the elimination must report an error); the caller then solves
-        through :meth:`solve`, which raises it.
+        Solution: the RK4 stages need only the rates. ``kin``, ``tau0``, ``K``: the tip
+        kinematics and the drive's output at this state; or ``command``: the paper controller's
+        command vector (SlipController.compiled_command), and then the tip kinematics and the
+        controller are compiled too (softslip._kernels.paper_stage_rates). Returns None where
+        the compiled path gives up (a law, the elimination or the controller must report or
+        decide); the caller then takes the uncompiled path, which does.
         """
         self.n_solves += 1
         n = self.n
-        s_c, Gm, lam_c = kin
+        if command is None:
+            s_c, Gm, lam_c = kin
+        else:
+            lam_c = self.tip.lam_of(terms.d) if self.tip.lam is None else self.tip.lam
         if frozen is not self._hyp_of:
             self._set_hypotheses(frozen)
         hyp, rows, gnd = self._hyp, self._rows, self.ground
         mu_c, lam_g = self.tip.mu, self._lam_g
         mu_g = frozen[2] if len(frozen) > 2 else gnd.mu_at(y[2 * n + 1])
         if not self._hyp_compiled:
+            if command is not None:  # a law's Python rows need the tip's twist first
+                self.n_solves -= 1
+                return None
             # a law without compiled rows: its Table-1 numbers at this state
             (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
             if not hyp[0, 1]:
@@ -385,12 +394,20 @@ class System:
                 v_o = y[2 * n + 3 : 2 * n + 6]
                 _table1_numbers(rows[1], gnd.law, mode_g, fbar_g, v_o, mu_g, lam_g)
         yd = np.empty_like(y)
-        code = _kernels.stage_rates(
-            self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
-            terms.J_t, terms.p_tip, y, Gm, s_c, _f64(tau0), _f64(K), hyp, rows, mu_c, lam_c, mu_g, lam_g,
-            self.slip_kinematics == "consistent", self.finger.tip.C_eq, terms.d_dot,
-            self._tau, yd,
-        )
+        consistent = self.slip_kinematics == "consistent"
+        C_eq = self.finger.tip.C_eq
+        if command is None:
+            code = _kernels.stage_rates(
+                self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
+                terms.J_t, terms.p_tip, y, Gm, s_c, _f64(tau0), _f64(K), hyp, rows, mu_c, lam_c,
+                mu_g, lam_g, consistent, C_eq, terms.d_dot, self._tau, yd,
+            )
+        else:
+            code = _kernels.paper_stage_rates(
+                self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
+                terms.J_t, terms.Jt_dot_v, terms.p_tip, y, command, hyp, rows, mu_c, lam_c, mu_g,
+                lam_g, consistent, C_eq, terms.d_dot, self.plane_z, self._tau, yd,
+            )
         if code:
             self.n_solves -= 1  # the caller's solve counts it
             return None

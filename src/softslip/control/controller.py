@@ -131,6 +131,7 @@ class SlipController(Drive):
     def reset(self) -> None:
         self._qdd = np.empty(3)  # scratch of the compiled exact inverse (3 joints)
         self._W3 = np.empty((3, 3))
+        self._cmd: np.ndarray | None = None  # compiled_command's vector (filled by bind)
         self.Phi = 0.0
         self.F_prev = np.zeros(4)
         self.version = 0
@@ -142,6 +143,37 @@ class SlipController(Drive):
         self._plant = plant
         if self.model is None:
             self.model = plant
+        self._cmd = None
+        if self.model is plant and self.reading == "same-step" and plant.n == 3:
+            k = _kernels()
+            cmd = np.zeros(k.CMD_SIZE)
+            g, tip = self.gains, plant.tip
+            cmd[k.CMD_KTV], cmd[k.CMD_KTP], cmd[k.CMD_KNV], cmd[k.CMD_KNP] = (
+                g.K_Tv, g.K_Tp, g.K_Nv, g.K_Np,
+            )
+            cmd[k.CMD_KS], cmd[k.CMD_NINI] = g.K_s, self.N_ini
+            cmd[k.CMD_LOGC], cmd[k.CMD_GAMMA], cmd[k.CMD_R] = tip._log_c, tip.gamma, tip.R
+            cmd[k.CMD_SIGMA_MIN] = self.sigma_min
+            self._cmd = cmd
+
+    def compiled_command(self, t: float, plant: Finger) -> np.ndarray | None:
+        """The command vector of softslip._kernels.paper_stage_rates at time t [s], or None.
+
+        The RK4 stages then evaluate :meth:`output`'s equations (Eq. 18-25) compiled, together
+        with the plant (System.stage_rates). Only for a same-step reading on the plant's own
+        3-joint model (bound with :meth:`bind`); otherwise None and the simulator calls
+        :meth:`output`. The vector is reused (X_des, X'_des, X''_des of the path at t and the
+        stored Phi are written on each call; gains and tip constants at bind).
+        """
+        cmd = self._cmd
+        if cmd is None or plant is not self._plant:
+            return None
+        x, xd, xdd = self.path.evaluate(t)
+        cmd[0:2] = x
+        cmd[2:4] = xd
+        cmd[4:6] = xdd
+        cmd[12] = self.Phi  # CMD_PHI
+        return cmd
 
     @staticmethod
     def delta_s(slip) -> float:
