@@ -171,3 +171,34 @@ def test_exact_torque_satisfies_eq_19_and_declines_a_near_singular_jacobian() ->
     J_t = np.diag([1.0, 1.0, 1e-4])  # sigma_3 below sigma_min: the SVD path decides
     assert not K.exact_torque(J_t, np.ones(3), np.eye(4), np.zeros(4), np.ones((4, 4)), 1e-3,
                               qdd, W, tau, Km)
+
+
+def test_compiled_paper_controller_stage_equals_its_python_output(setup) -> None:
+    """The stage with the paper controller's compiled command (tip kinematics, Eq. 22-25, 18-21
+    in the kernel) against the stage fed by SlipController.output (Python Phi, N_des and d_des
+    through SoftTip.d_of_N), at random sliding states and a stored Phi on either side of the
+    current delta_s."""
+    sim = Simulator(setup.system, setup.controller)
+    ctrl, system = setup.controller, setup.system
+    ctrl.reset()
+    ctrl.bind(system.finger)
+    rng = np.random.default_rng(7)
+    for i in range(10):
+        y = _fresh_state(sim, setup, rng)
+        ctrl.Phi = 0.0 if i % 2 else 0.2
+        sim._from_cache = False
+        _, modes, fbars, _ = sim._eval(0.01, y, [False, False])
+        frozen = (modes, fbars, system.ground.mu_at(y[2 * sim.n + 1]))
+        _, _, _, _, terms, kin, out = sim._drive_at(0.01, y)
+        generic = system.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
+        command = ctrl.compiled_command(0.01, system.finger)
+        assert command is not None
+        compiled = system.stage_rates(y, terms, None, None, None, frozen, command)
+        assert generic is not None and compiled is not None
+        np.testing.assert_allclose(compiled, generic, rtol=1e-12, atol=1e-14 * np.abs(generic).max())
+    # a delayed sensor or another model: no compiled command, the simulator calls output()
+    ctrl.reading = "delayed"
+    ctrl.bind(system.finger)
+    assert ctrl.compiled_command(0.01, system.finger) is None
+    ctrl.reading = "same-step"
+    ctrl.bind(system.finger)
