@@ -11,9 +11,10 @@ identical. Exit code 0 when everything agrees, 1 otherwise.
     python benchmarks/compare_commits.py [--base 99d3309] [--s3-samples 5] [--only NAME ...]
         [--ulp-probe]
 
-``--ulp-probe`` runs the base a second time with the tip's friction coefficient one ulp higher
-(2.2e-16 relative) and prints, for every quantity outside the tolerance, how far the base itself
-moves under that round-off-sized change. Some scenarios (a slowly sliding contact that RK4 with
+``--ulp-probe`` runs the base twice more, with the tip's and then the ground's friction
+coefficient one ulp higher (about 2e-16 relative), and prints, for every quantity outside the
+tolerance, how far the base itself moves under such a round-off-sized change (the larger of the
+two). Some scenarios (a slowly sliding contact that RK4 with
 the stiff friction direction resolves only at dt/256, then sticks) amplify round-off to 1e-5:
 there no reordering of floating-point sums can stay within 1e-6, and the probe shows it. The exit
 code stays strict (1 when any quantity is outside the tolerance).
@@ -42,7 +43,7 @@ _WORKER = r"""
 import copy, json, os, sys, time
 from pathlib import Path
 tree = Path(sys.argv[1]).resolve()
-NUDGE = os.environ.get("SOFTSLIP_COMPARE_NUDGE") == "1"
+NUDGE = os.environ.get("SOFTSLIP_COMPARE_NUDGE", "")
 import softslip
 src = Path(softslip.__file__).resolve()
 if tree not in src.parents:
@@ -65,9 +66,9 @@ for name in sys.argv[3:]:
     else:
         jobs.append((name, sc))
     for label, job in jobs:
-        if NUDGE:  # --ulp-probe: the tip's (else the ground's) mu one ulp up
+        if NUDGE:  # --ulp-probe: the tip's (or the ground's) mu one ulp up
             import math
-            key = "tip" if job.params.get("finger") else "ground"
+            key = NUDGE if job.params.get("finger") else "ground"
             job = job.with_overrides({f"{key}.mu": math.nextafter(job.params[key]["mu"], math.inf)})
         t0 = time.perf_counter()
         run = run_scenario(job)
@@ -143,15 +144,16 @@ def builtin_names(tree: Path) -> list[str]:
     return sorted(p.stem for p in (tree / "src/softslip/scenarios").glob("*.toml"))
 
 
-def run_tree(tree: Path, names: list[str], n_s3: int, nudge: bool = False) -> dict:
+def run_tree(tree: Path, names: list[str], n_s3: int, nudge: str = "") -> dict:
     """Run the scenarios with ``tree/src`` first on the path; return the worker's JSON.
 
-    nudge: run each scenario with its tip's mu (the ground's without a finger) one ulp higher
-    (``math.nextafter``): the base's own sensitivity to a round-off-sized change (--ulp-probe).
+    nudge: "tip" or "ground": run each scenario with that contact's mu one ulp higher
+    (``math.nextafter``; the ground's for a scenario without a finger): the base's own
+    sensitivity to a round-off-sized change (--ulp-probe).
     """
     env = _env(tree)
     if nudge:
-        env["SOFTSLIP_COMPARE_NUDGE"] = "1"
+        env["SOFTSLIP_COMPARE_NUDGE"] = nudge
     proc = subprocess.run(
         [sys.executable, "-c", _WORKER, str(tree), str(n_s3), *names],
         env=env,
@@ -268,7 +270,11 @@ def main(argv: list[str] | None = None) -> int:
             names = [n for n in names if n not in added]
         base = run_tree(base_tree, names, args.s3_samples)
         new = run_tree(head, names, args.s3_samples)
-        probe = run_tree(base_tree, names, args.s3_samples, nudge=True) if args.ulp_probe else None
+        probes = (
+            [run_tree(base_tree, names, args.s3_samples, nudge=c) for c in ("tip", "ground")]
+            if args.ulp_probe
+            else []
+        )
     print(f"base: {args.base} ({base['_softslip_file']})")
     print(f"head: {head} ({new['_softslip_file']})")
     rows = compare(base, new)
@@ -282,11 +288,17 @@ def main(argv: list[str] | None = None) -> int:
             f"  {rel:>9s}  {'yes' if r['ok'] else 'NO'}"
         )
     bad = [r for r in rows if not r["ok"]]
-    if probe is not None and bad:
-        spread = {(r["run"], r["key"]): r for r in compare(base, probe)}
+    if probes and bad:
+        spread: dict = {}
+        for probe in probes:  # the larger of the two probes' changes, per quantity
+            for r in compare(base, probe):
+                key = (r["run"], r["key"])
+                if r["rel"] is not None and (key not in spread or r["rel"] > spread[key]["rel"]):
+                    spread[key] = r
         print(
-            "\n--ulp-probe: quantities outside the tolerance, and the base's own change when its "
-            "mu moves one ulp (round-off: the head's difference is at most 10 times that change)"
+            "\n--ulp-probe: quantities outside the tolerance, and the base's own largest change "
+            "when the tip's or the ground's mu moves one ulp (round-off: the head's difference "
+            "is at most 10 times that change)"
         )
         print(f"{'run':{w}s}  {'quantity':{k}s}  {'head rel diff':>13s}  {'base 1-ulp rel':>14s}  verdict")
         for r in bad:
