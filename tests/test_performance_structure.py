@@ -128,7 +128,7 @@ def test_rk4_stages_take_the_compiled_path_without_python_solutions(monkeypatch)
     solve, stage = System.solve, System.stage_rates
 
     def counted_solve(self, *a, **k):
-        counts["solve"] += 1
+        counts["solve"] += k.get("stage") is None  # a Solution, not a compiled stage
         return solve(self, *a, **k)
 
     def counted_stage(self, *a, **k):

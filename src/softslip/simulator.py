@@ -347,10 +347,13 @@ class Simulator:
             if command is not None:
                 terms = self._terms_at(y[self._sl[0]], y[self._sl[1]])
                 self._check_d(terms.d, t)
-                yd = sys.stage_rates(y, terms, None, None, None, frozen, command)
+                kin = tau0 = K = None
             else:
                 _, _, _, _, terms, kin, out = self._drive_at(t, y)
-                yd = sys.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
+                tau0, K = out.tau0, out.K
+            yd = sys.solve(
+                None, None, None, None, tau0, K, stuck, frozen, terms, kin, stage=(y, command)
+            )[0]
             if yd is not None:
                 return yd
         return self._rates(y, self._eval(t, y, stuck, frozen)[0])

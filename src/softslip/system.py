@@ -458,6 +458,7 @@ class System:
         frozen: tuple | None = None,
         terms: FingerTerms | None = None,
         kin: tuple | None = None,
+        stage: tuple | None = None,
     ) -> tuple[Solution, tuple, tuple]:
         """Run the Table-1 procedure (or reuse frozen hypotheses) and solve Eq. 26.
 
@@ -468,10 +469,17 @@ class System:
                 (a crossing of an Eq. 28 band edge is an event of the integrator).
             terms: the finger terms at (q_r, v_r) if already computed (see finger_terms).
             kin: (s_c, G, lambda_c) of these terms if already computed (see tip_kinematics).
+            stage: (y, command) for an RK4 stage under ``frozen``: only dy/dt of the
+                simulator's state y is computed, compiled (:meth:`stage_rates`; command: a
+                drive's compiled command or None), and returned in place of the solution
+                (None where the compiled path gives up; then solve without ``stage``).
 
         Returns:
             (solution, modes, fbars).
         """
+        if stage is not None:
+            y, command = stage
+            return self.stage_rates(y, terms, kin, tau0, K, frozen, command), frozen[0], frozen[1]
         if self.finger is not None:
             if terms is None:
                 terms = self.finger_terms(q_r, v_r)[0]
