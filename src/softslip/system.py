@@ -371,8 +371,10 @@ class System:
         the compiled path gives up (a law, the elimination or the controller must report or
         decide); the caller then takes the uncompiled path, which does.
         """
-        self.n_solves += 1
         n = self.n
+        if y.shape[0] != 2 * n + 10:
+            return None  # a state with more than [q_r, q_r', q_o, q_o', 4 energies]: Python path
+        self.n_solves += 1
         if command is None:
             s_c, Gm, lam_c = kin
         else:
