@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from ._linalg import solve as _solve
 from .contact import Contact, ContactState
 from .errors import ParameterError
@@ -90,6 +91,30 @@ def _law_row(law, mode: ContactState, ref, s: np.ndarray, mu: float, lam: float,
     if mode == INCIPIENT:
         return law.incipient(ref, mu, lam)
     return law.slippage(_continued(s, ref, lam), mu, lam)
+
+
+def _f64(a) -> np.ndarray:
+    """a as a C-contiguous float64 array (one compiled specialisation of each kernel)."""
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _table1_numbers(
+    out: np.ndarray, law, mode: ContactState, ref, s, mu: float, lam: float, z=None
+):
+    """Table 1's column for a hypothesis as the numbers [beta_1, beta_21, beta_22 (3)] of Eq. 7
+    that the compiled assembly takes (softslip._kernels.assemble_solve).
+
+    A law with ``compiled_rows`` (the ellipsoid) has them computed by
+    softslip._kernels.ellipsoid_row; any other law through its own methods (_law_row). Where
+    the compiled rows give up (a zero twist or wrench), the law's method raises its own error.
+    ``z``: the contact's internal law state (laws with ``hybrid`` False), else None.
+    """
+    if getattr(law, "compiled_rows", False):
+        if _kernels.ellipsoid_row(int(mode), s if ref is None else ref, s, mu, lam, out):
+            return
+    row = _law_row(law, mode, ref, s, mu, lam, z)
+    beta_22 = row.beta_22
+    out[0], out[1], out[2], out[3], out[4] = row.beta_1, row.beta_21, beta_22[0], beta_22[1], beta_22[2]
 
 
 def _write_law_rows(A: np.ndarray, row, r0: int, i0: int, f0: int) -> None:
@@ -182,6 +207,15 @@ class System:
         self._b = np.zeros(size)
         self.plane_z = self.obj.W
         self.n_solves = 0
+        self._rows = np.zeros((2, 5))  # Table-1 rows [beta_1, beta_21, beta_22 (3)] per contact
+        self._work = np.empty((size, size))
+        self._x = np.empty(size)
+        # per contact [mode, compiled rows, reference (3), no reference] (stage_rates)
+        self._hyp = np.zeros((2, 6))
+        self._hyp_of = None
+        self._hyp_compiled = False
+        self._lam_g = math.nan
+        self._tau = np.empty(max(n, 0))
         self._init_pattern()
 
     # ------------------------------------------------------------------ kinematics
@@ -324,57 +358,111 @@ class System:
             return x, None, lam_g, mu_g, False
 
         terms, d, d_dot, s_c, Gm, lam_c, mu_c = t_pack
+        # 4. tip law (Eq. 12.4), 5. ground law (Eq. 12.5): Table 1's rows as numbers (Eq. 7)
+        rows = self._rows
+        _table1_numbers(rows[0], self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c, zs[0])
+        _table1_numbers(rows[1], law_g, mode_g, fbar_g, v_o, mu_g, lam_g, zs[1])
+        # rows 1-3 (Eq. 12.1-12.3) and the solve: softslip._kernels.assemble_solve
+        x = np.empty(A.shape[0])
+        code = _kernels.assemble_solve(
+            A, b, terms.M, terms.h, terms.J, terms.Jdot_v, terms.J_t, v_r, q_o, v_o, terms.p_tip,
+            Gm, _f64(tau0), _f64(K), rows, int(mode_c), int(mode_g), lam_c, lam_g,
+            self.slip_kinematics == "consistent", x, self._work,
+        )
+        if code == _kernels.NEEDS_COND:
+            # two stationary contacts, coupled: regularise only if badly conditioned
+            singular = bool(np.linalg.cond(A) > COND_MAX)
+            code = _kernels.finish_solve(A, b, x, self._work, lam_c, lam_g, singular)
+        if code == _kernels.FAILED:
+            x = _solve(A, b)  # numpy's LAPACK path decides (and raises its own error)
+        return x, terms, lam_g, mu_g, code == _kernels.SOLVED_REGULARISED
+
+    def stage_rates(self, y: np.ndarray, terms: FingerTerms, kin, tau0, K, frozen, command=None):
+        """dy/dt of the simulator's state y under frozen hypotheses, compiled end to end.
+
+        The same equations as :meth:`solve` with ``frozen`` followed by the simulator's rates
+        (softslip._kernels.stage_rates: Table-1 rows, Eq. 26, its solve, dy/dt), without the
+        Solution: the RK4 stages need only the rates. ``kin``, ``tau0``, ``K``: the tip
+        kinematics and the drive's output at this state; or ``command``: the paper controller's
+        command vector (SlipController.compiled_command), and then the tip kinematics and the
+        controller are compiled too (softslip._kernels.paper_stage_rates). Returns None where
+        the compiled path gives up (a law, the elimination or the controller must report or
+        decide); the caller then takes the uncompiled path, which does.
+        """
         n = self.n
-        M, J = terms.M, terms.J
-        # 1. finger (Eq. 12.1): M q'' - (J^T + B K) F_c = B tau0 - h
-        A[: n + 1, : n + 1] = M
-        JT = A[: n + 1, n + 7 : n + 11]
-        np.negative(J.T, out=JT)
-        JT[:n] -= K
-        np.negative(terms.h, out=b[: n + 1])
-        b[:n] += tau0
-        # 2. object (Eq. 12.2): M_o q_o'' + B_c F_c - F_g = -h_o (B_c's state-dependent row)
-        o = n + 1
-        p_tip = terms.p_tip
-        A[o + 2, n + 7] = q_o[1] - p_tip[1]
-        A[o + 2, n + 8] = p_tip[0] - q_o[0]
-        # 3. contact (Eq. 12.3): J q'' - B q_s'' - G q_o'' = -J' q' + G' q_o'
-        c0 = n + 5
-        A[c0 : c0 + 4, : n + 1] = J
-        np.negative(Gm, out=A[c0 : c0 + 3, n + 4 : n + 7])
-        np.negative(terms.Jdot_v, out=b[c0 : c0 + 4])
-        if self.slip_kinematics == "consistent":
-            # d/dt of G: G[0,2] = y_o - y_c, G[1,2] = x_c - x_o, with c' = the tip centre's rate
-            pc_dot = terms.J_t[:2] @ v_r
-            b[c0] += (v_o[1] - pc_dot[1]) * v_o[2]
-            b[c0 + 1] += (pc_dot[0] - v_o[0]) * v_o[2]
-        # 4. tip law (Eq. 12.4), 5. ground law (Eq. 12.5): Table 1
-        row_c = _law_row(self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c, zs[0])
-        _write_law_rows(A, row_c, n + 9, n + 1, n + 7)
-        _write_law_rows(A, _law_row(law_g, mode_g, fbar_g, v_o, mu_g, lam_g, zs[1]), n + 12, n + 4, n + 11)
-        regularised = False
-        if mode_c == STATIONARY and mode_g == STATIONARY:
-            coupling = float(np.abs(JT[:n, :3]).max()) if n else 0.0
-            singular = coupling <= DECOUPLED_TOL * (1.0 + float(np.abs(J[:3, :n]).max()))
-            if not singular:
-                # a model error may leave F_c in only some finger rows: test the conditioning
-                singular = np.linalg.cond(A) > COND_MAX
-            if singular:
-                # (near) perfect position source: regularise the stationary rows (module docstring)
-                regularised = True
-                for r0, f0, lam in ((n + 9, n + 7, lam_c), (n + 12, n + 11, lam_g)):
-                    A[r0, f0] = A[r0 + 1, f0 + 1] = REG_EPS
-                    A[r0 + 2, f0 + 2] = REG_EPS / (lam * lam)
-        x = _solve(A, b)
-        return x, terms, lam_g, mu_g, regularised
+        if y.shape[0] != 2 * n + 10:
+            return None  # a state with more than [q_r, q_r', q_o, q_o', 4 energies]: Python path
+        self.n_solves += 1
+        if command is None:
+            s_c, Gm, lam_c = kin
+        else:
+            lam_c = self.tip.lam_of(terms.d) if self.tip.lam is None else self.tip.lam
+        if frozen is not self._hyp_of:
+            self._set_hypotheses(frozen)
+        hyp, rows, gnd = self._hyp, self._rows, self.ground
+        mu_c, lam_g = self.tip.mu, self._lam_g
+        mu_g = frozen[2] if len(frozen) > 2 else gnd.mu_at(y[2 * n + 1])
+        if not self._hyp_compiled:
+            if command is not None:  # a law's Python rows need the tip's twist first
+                self.n_solves -= 1
+                return None
+            # a law without compiled rows: its Table-1 numbers at this state
+            (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
+            if not hyp[0, 1]:
+                _table1_numbers(rows[0], self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c)
+            if not hyp[1, 1]:
+                v_o = y[2 * n + 3 : 2 * n + 6]
+                _table1_numbers(rows[1], gnd.law, mode_g, fbar_g, v_o, mu_g, lam_g)
+        yd = np.empty_like(y)
+        consistent = self.slip_kinematics == "consistent"
+        C_eq = self.finger.tip.C_eq
+        if command is None:
+            code = _kernels.stage_rates(
+                self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
+                terms.J_t, terms.p_tip, y, Gm, s_c, _f64(tau0), _f64(K), hyp, rows, mu_c, lam_c,
+                mu_g, lam_g, consistent, C_eq, terms.d_dot, self._tau, yd,
+            )
+        else:
+            code = _kernels.paper_stage_rates(
+                self._A, self._b, self._x, self._work, terms.M, terms.h, terms.J, terms.Jdot_v,
+                terms.J_t, terms.Jt_dot_v, terms.p_tip, y, command, hyp, rows, mu_c, lam_c, mu_g,
+                lam_g, consistent, C_eq, terms.d_dot, self.plane_z, self._tau, yd,
+            )
+        if code:
+            self.n_solves -= 1  # the caller's solve counts it
+            return None
+        return yd
+
+    def _set_hypotheses(self, frozen) -> None:
+        """hyp = [mode, compiled rows, reference (3)] per contact for stage_rates (kept while the
+        same frozen hypotheses are used: the stages and locator iterations of a trial step)."""
+        (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
+        hyp = self._hyp
+        gnd = self.ground
+        self._lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
+        compiled_all = True
+        for c, law, mode, ref in ((0, self.tip.law, mode_c, fbar_c), (1, gnd.law, mode_g, fbar_g)):
+            compiled = bool(getattr(law, "compiled_rows", False))
+            compiled_all = compiled_all and compiled
+            hyp[c, 0] = int(mode)
+            hyp[c, 1] = compiled
+            # a slippage hypothesis without a reference twist continues its own twist
+            hyp[c, 5] = ref is None
+            if ref is not None:
+                hyp[c, 2:5] = ref
+        self._hyp_compiled = compiled_all
+        self._hyp_of = frozen
 
     def tip_kinematics(self, terms: FingerTerms, v_r: np.ndarray, q_o: np.ndarray, v_o: np.ndarray):
         """(s_c, G, lambda_c): the tip's sliding twist (Eq. 11), the map G and lambda_c (Eq. 13).
 
         Computed once per state and passed on to :meth:`solve` (``kin``) and to the drive.
         """
-        Gm = self.G(q_o, terms.p_tip)
-        s_c = terms.J[:3, : self.n] @ v_r - Gm @ v_o
+        Gm = np.empty((3, 3))
+        s_c = np.empty(3)
+        _kernels.tip_kinematics(
+            terms.J, terms.p_tip, v_r, q_o, v_o, self.slip_kinematics == "consistent", Gm, s_c
+        )
         lam_c = self.tip.lam_of(terms.d) if self.tip.lam is None else self.tip.lam
         return s_c, Gm, lam_c
 
@@ -391,6 +479,7 @@ class System:
         terms: FingerTerms | None = None,
         kin: tuple | None = None,
         law_states: tuple = (None, None),
+        stage: tuple | None = None,
     ) -> tuple[Solution, tuple, tuple]:
         """Run the Table-1 procedure (or reuse frozen hypotheses) and solve Eq. 26.
 
@@ -403,10 +492,17 @@ class System:
             kin: (s_c, G, lambda_c) of these terms if already computed (see tip_kinematics).
             law_states: (tip, ground) internal states of laws with state (``hybrid`` False);
                 None for a hybrid law.
+            stage: (y, command) for an RK4 stage under ``frozen``: only dy/dt of the
+                simulator's state y is computed, compiled (:meth:`stage_rates`; command: a
+                drive's compiled command or None), and returned in place of the solution
+                (None where the compiled path gives up; then solve without ``stage``).
 
         Returns:
             (solution, modes, fbars).
         """
+        if stage is not None:
+            y, command = stage
+            return self.stage_rates(y, terms, kin, tau0, K, frozen, command), frozen[0], frozen[1]
         if self.finger is not None:
             if terms is None:
                 terms = self.finger_terms(q_r, v_r)[0]

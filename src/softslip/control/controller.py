@@ -38,7 +38,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._linalg import solve as _solve
 from .._linalg import svd as _svd
 from ..errors import ParameterError
 from ..robot.finger import Finger
@@ -48,26 +47,25 @@ from .paths import Path
 READINGS = ("same-step", "delayed")
 
 
+_KERNELS = None
+
+
+def _kernels():
+    """softslip._kernels, imported on first use (numba is not needed to build a controller)."""
+    global _KERNELS
+    if _KERNELS is None:
+        from .. import _kernels as k
+
+        _KERNELS = k
+    return _KERNELS
+
+
 @functools.lru_cache(maxsize=8)
 def _eye(n: int) -> np.ndarray:
     """The n x n identity, shared (read only)."""
     eye = np.eye(n)
     eye.setflags(write=False)
     return eye
-
-
-def _sigma_min_at_least(J: np.ndarray, sigma_min: float) -> bool:
-    """Whether a 3x3 J surely has its smallest singular value >= sigma_min, without an SVD.
-
-    sigma_3 = |det J| / (sigma_1 sigma_2) and sigma_1 sigma_2 <= (sigma_1^2 + sigma_2^2) / 2
-    <= |J|_F^2 / 2, so sigma_3 >= 2 |det J| / |J|_F^2. A margin of 1e-9 (relative) keeps the
-    answer the SVD's; when the bound is not conclusive the caller takes the SVD path, so the
-    choice of inverse is exactly the one the SVD test makes.
-    """
-    a, b, c, d, e, f, g, h, i = J.ravel().tolist()
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    fro2 = a * a + b * b + c * c + d * d + e * e + f * f + g * g + h * h + i * i
-    return 2.0 * abs(det) >= sigma_min * fro2 * (1.0 + 1e-9)
 
 
 @dataclass
@@ -131,6 +129,9 @@ class SlipController(Drive):
         self.reset()
 
     def reset(self) -> None:
+        self._qdd = np.empty(3)  # scratch of the compiled exact inverse (3 joints)
+        self._W3 = np.empty((3, 3))
+        self._cmd: np.ndarray | None = None  # compiled_command's vector (filled by bind)
         self.Phi = 0.0
         self.F_prev = np.zeros(4)
         self.version = 0
@@ -142,6 +143,37 @@ class SlipController(Drive):
         self._plant = plant
         if self.model is None:
             self.model = plant
+        self._cmd = None
+        if self.model is plant and self.reading == "same-step" and plant.n == 3:
+            k = _kernels()
+            cmd = np.zeros(k.CMD_SIZE)
+            g, tip = self.gains, plant.tip
+            cmd[k.CMD_KTV], cmd[k.CMD_KTP], cmd[k.CMD_KNV], cmd[k.CMD_KNP] = (
+                g.K_Tv, g.K_Tp, g.K_Nv, g.K_Np,
+            )
+            cmd[k.CMD_KS], cmd[k.CMD_NINI] = g.K_s, self.N_ini
+            cmd[k.CMD_LOGC], cmd[k.CMD_GAMMA], cmd[k.CMD_R] = tip._log_c, tip.gamma, tip.R
+            cmd[k.CMD_SIGMA_MIN] = self.sigma_min
+            self._cmd = cmd
+
+    def compiled_command(self, t: float, plant: Finger) -> np.ndarray | None:
+        """The command vector of softslip._kernels.paper_stage_rates at time t [s], or None.
+
+        The RK4 stages then evaluate :meth:`output`'s equations (Eq. 18-25) compiled, together
+        with the plant (System.stage_rates). Only for a same-step reading on the plant's own
+        3-joint model (bound with :meth:`bind`); otherwise None and the simulator calls
+        :meth:`output`. The vector is reused (X_des, X'_des, X''_des of the path at t and the
+        stored Phi are written on each call; gains and tip constants at bind).
+        """
+        cmd = self._cmd
+        if cmd is None or plant is not self._plant:
+            return None
+        x, xd, xdd = self.path.evaluate(t)
+        cmd[0:2] = x
+        cmd[2:4] = xd
+        cmd[4:6] = xdd
+        cmd[12] = self.Phi  # CMD_PHI
+        return cmd
 
     @staticmethod
     def delta_s(slip) -> float:
@@ -154,28 +186,33 @@ class SlipController(Drive):
         model = self.model if self.model is not None else self._plant
         mt = terms if model is self._plant else model.compute(q_r, v_r, terms.d, terms.d_dot)
         x_des, xd_des, xdd_des = self.path.evaluate(t)
-        a = np.empty(3)
-        a[:2] = xdd_des + g.K_Tv * (xd_des - v_o[:2]) + g.K_Tp * (x_des - q_o[:2])
         # Phi(delta_s, t) = max over [0, t] (Eq. 22): the stored maximum of the grid points,
         # combined with the current delta_s, so that Phi is a continuous function of the state
         Phi = max(self.Phi, self.delta_s(slip))
         N_des = self.N_ini + g.K_s * Phi
         d_des = model.tip.d_of_N(N_des)
-        z_t = terms.p_tip[2]
-        zd_t = terms.J_t[2] @ v_r
-        a[2] = g.K_Nv * (0.0 - zd_t) + g.K_Np * (plane_z + d_des - z_t)
         n = model.n
-        rhs = a - mt.Jt_dot_v
         J_t = mt.J_t
-        if n == 3 and _sigma_min_at_least(J_t, self.sigma_min):
-            qdd = _solve(J_t, rhs)  # exact: Eq. 19 holds to round-off
-        else:
+        # Eq. 20-21, 24: the commanded acceleration a and rhs = a - J_t' q_r' (compiled)
+        kernels = _kernels()
+        a = np.empty(3)
+        rhs = np.empty(3)
+        kernels.paper_command(
+            x_des, xd_des, xdd_des, q_o, v_o, v_r, terms.p_tip, terms.J_t, d_des, plane_z,
+            g.K_Tv, g.K_Tp, g.K_Nv, g.K_Np, mt.Jt_dot_v, a, rhs,
+        )
+        tau_ff = np.empty(n)
+        K = np.empty((n, 4))
+        # Eq. 18-19 with an exact inverse while J_t is surely well conditioned (compiled:
+        # softslip._kernels.exact_torque), else the SVD's damped inverse
+        if not kernels.exact_torque(J_t, rhs, mt.M, mt.h, mt.J, self.sigma_min, self._qdd,
+                                       self._W3, tau_ff, K):
             qdd = self._damped_qdd(J_t, rhs, q_r, v_r)
-        tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]
-        Jc_T = mt.J[:, :n].T
+            tau_ff = mt.M[:n, :n] @ qdd + mt.h[:n]
+            K = np.ascontiguousarray(-mt.J[:, :n].T)
         if self.reading == "same-step":
-            return DriveOutput(tau_ff, -Jc_T, a, x_des, N_des)
-        return DriveOutput(tau_ff - Jc_T @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
+            return DriveOutput(tau_ff, K, a, x_des, N_des)
+        return DriveOutput(tau_ff + K @ self.F_prev, np.zeros((n, 4)), a, x_des, N_des)
 
     def _damped_qdd(self, J_t, rhs, q_r, v_r) -> np.ndarray:
         """q_r'' from the SVD of J_t: exact while well conditioned, else damped least squares."""
