@@ -51,3 +51,33 @@ def test_provenance_of_different_parameters_differs():
     a = provenance(load_scenario("paper-s1").params)
     b = provenance(load_scenario("paper-s2-mu0.1").params)
     assert a["scenario_sha256"] != b["scenario_sha256"]
+
+
+def test_the_cached_module_map_equals_a_fresh_scan_and_a_corrupt_entry_is_rebuilt(
+    tmp_path, monkeypatch
+):
+    """Two independent paths to the module -> distribution map: the cache entry written by one
+    process-lifetime computation, read back, equals a fresh scan of the installed files; a
+    corrupt entry is not trusted."""
+    from softslip import provenance
+
+    monkeypatch.setenv("SOFTSLIP_CACHE_DIR", str(tmp_path))
+    fresh = provenance._scan_module_distributions()
+    assert fresh["numpy"] == ["numpy"] and "pin" in fresh["pinocchio"]
+    provenance._module_distributions.cache_clear()
+    try:
+        assert provenance._module_distributions() == fresh  # computed, then written
+        (entry,) = (tmp_path / "module-distributions").glob("*.json")
+        provenance._module_distributions.cache_clear()
+        assert provenance._module_distributions() == fresh  # read back
+        entry.write_text('{"numpy": "not a list"')  # corrupt: recomputed and rewritten
+        provenance._module_distributions.cache_clear()
+        assert provenance._module_distributions() == fresh
+        assert json.loads(entry.read_text()) == fresh
+        monkeypatch.setenv("SOFTSLIP_CACHE_DIR", "off")  # no cache: nothing written
+        entry.unlink()
+        provenance._module_distributions.cache_clear()
+        assert provenance._module_distributions() == fresh
+        assert not entry.exists()
+    finally:
+        provenance._module_distributions.cache_clear()

@@ -46,11 +46,58 @@ def scenario_hash(params: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
+def _installed_fingerprint() -> str:
+    """SHA-256 of what decides the module -> distribution map: the interpreter, and every
+    ``*.dist-info`` / ``*.egg-info`` entry on sys.path with its modification time (an install,
+    upgrade or removal changes the folder's entries)."""
+    parts = [sys.version, sys.prefix]
+    for entry in sys.path:
+        try:
+            with os.scandir(entry or ".") as it:
+                for e in it:
+                    if e.name.endswith((".dist-info", ".egg-info")):
+                        parts.append(f"{entry}/{e.name}:{e.stat().st_mtime_ns}")
+        except OSError:
+            continue
+    return hashlib.sha256("\n".join(sorted(parts)).encode()).hexdigest()
+
+
 @functools.lru_cache(maxsize=1)
 def _module_distributions() -> dict[str, list[str]]:
     """Top-level module -> distributions, like ``importlib.metadata.packages_distributions``,
     also for cmeel wheels (pin, eigenpy, coal, example-robot-data), whose modules are installed
-    under ``cmeel.prefix/lib/pythonX.Y/site-packages/`` and reached through a .pth file."""
+    under ``cmeel.prefix/lib/pythonX.Y/site-packages/`` and reached through a .pth file.
+
+    Building the map reads every installed distribution's file list (about 0.7 s with this
+    project's dependencies), so it is kept in softslip's cache folder (softslip._cache) under
+    a fingerprint of the installed distributions (:func:`_installed_fingerprint`), and rebuilt
+    whenever anything is installed, upgraded or removed, or the entry is unreadable.
+    """
+    from ._cache import cache_dir, write_atomic
+
+    root = cache_dir()
+    entry = root / "module-distributions" / f"{_installed_fingerprint()}.json" if root else None
+    if entry is not None:
+        try:
+            cached = json.loads(entry.read_text())
+            if isinstance(cached, dict) and all(
+                isinstance(v, list) and all(isinstance(d, str) for d in v)
+                for v in cached.values()
+            ):
+                return cached
+        except (OSError, ValueError):
+            pass
+    mapping = _scan_module_distributions()
+    if entry is not None:
+        try:
+            write_atomic(entry, json.dumps(mapping, sort_keys=True).encode())
+        except OSError:  # a read-only or full cache folder: the map is still right
+            pass
+    return mapping
+
+
+def _scan_module_distributions() -> dict[str, list[str]]:
+    """The map of :func:`_module_distributions`, read from the installed distributions."""
     from importlib import metadata
 
     mapping: dict[str, list[str]] = {k: list(v) for k, v in metadata.packages_distributions().items()}

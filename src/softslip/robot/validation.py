@@ -951,18 +951,17 @@ def _yourdfpy_stamp(file: Path) -> Path | None:
     import hashlib
     from importlib import metadata
 
-    root = os.environ.get("SOFTSLIP_CACHE_DIR")
-    if root == "off":
+    from .._cache import cache_dir
+
+    root = cache_dir()
+    if root is None:
         return None
-    if not root:
-        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-        root = os.path.join(base, "softslip")
     try:
         version = metadata.version("yourdfpy")
         digest = hashlib.sha256(file.read_bytes() + version.encode()).hexdigest()
     except (OSError, metadata.PackageNotFoundError):
         return None
-    return Path(root) / "yourdfpy-ok" / digest
+    return root / "yourdfpy-ok" / digest
 
 
 def _check_yourdfpy(file: Path) -> None:
