@@ -159,19 +159,30 @@ def build(scenario: Scenario) -> Setup:
         q_post=q0.copy(),
     )
     if c["kind"] == "robust":  # controller.kind (docs/scenarios.md)
-        controller = make_robust(c, path, nominal, q0, sim["dt"], src)
+        controller = make_robust(c, path, nominal, q0, sim["dt"], src, tip_mu=t["mu"])
     x0 = InitialState(q0, np.zeros(plant.n), np.array([p0[0], p0[1], 0.0]), np.zeros(3))
     return Setup(scenario, system, controller, x0, path, plant, nominal, sim["dt"], sim["t_end"])
 
 
 def make_robust(
-    c: dict, path: Path, nominal: Finger, q0: np.ndarray, dt: float, src: str
+    c: dict,
+    path: Path,
+    nominal: Finger,
+    q0: np.ndarray,
+    dt: float,
+    src: str,
+    tip_mu: float | None = None,
 ) -> RobustSlipController:
     """The robust controller of a scenario's [controller] table (controller.kind = "robust").
 
     It always gets the nominal model (a copy the plant cannot share): the controller never sees
-    the plant's perturbed parameters, with or without a [plant] table.
+    the plant's perturbed parameters, with or without a [plant] table. ``tip_mu`` (the [tip]
+    table's mu) gives it its own nominal tip contact (friction law, mu_c, lambda_c of the nominal
+    tip), the model of the wrench predictor of a delayed reading; None: no predictor.
     """
+    friction = (
+        Contact("tip", mu=tip_mu, lam_of=nominal.tip.lambda_c) if tip_mu is not None else None
+    )
     try:
         return RobustSlipController(
             path=path,
@@ -184,6 +195,7 @@ def make_robust(
             dt=dt,
             K_post=c["K_post"],
             q_post=q0.copy(),
+            friction=friction,
         )
     except ParameterError as exc:
         raise ScenarioError(f"{src}: [controller] {exc}") from exc

@@ -88,6 +88,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import expm
 
+from ..contact import Contact
 from ..errors import ParameterError
 from ..robot.finger import Finger
 from .base import Drive, DriveOutput
@@ -189,6 +190,8 @@ class RobustSlipController(Drive):
     rho: float = 1e-2
     K_post: float = 10.0
     q_post: np.ndarray | None = None
+    friction: Contact | None = None
+    slip_tol: float = 1e-6
 
     def __post_init__(self) -> None:
         check_reading_and_N_ini(self.reading, self.N_ini)
@@ -200,6 +203,7 @@ class RobustSlipController(Drive):
         self.Phi = 0.0
         self.I = 0.0
         self.F_prev = np.zeros(4)
+        self._held = None  # (slip twist, lambda, N) when the held reading was sampled
         self.version = 0
         self.n_damped = 0
         self._rng = np.random.default_rng(self.noise.seed)
@@ -297,8 +301,33 @@ class RobustSlipController(Drive):
             if self.noise.active:
                 tau0 = tau0 - (Jc_T[:, :3] @ self._noise[:3])
             return DriveOutput(tau0, K, a, x_des, N_des)
-        tau0 = tau0 - (Jc_T[:, :3] @ (self.F_prev[:3] + self._noise[:3]))
+        F_hat = self._wrench_estimate(slip[0], N_meas, d)
+        tau0 = tau0 - (Jc_T[:, :3] @ (F_hat + self._noise[:3]))
         return DriveOutput(tau0, K, a, x_des, N_des)
+
+    def _model_wrench(self, s: np.ndarray, N: float, d: float) -> np.ndarray | None:
+        """The nominal friction law's wrench [f_x, f_y, M_c] for the slip twist s, or None."""
+        fr = self.friction
+        if fr is None or not N > 0.0:
+            return None
+        lam = fr.lam if fr.lam is not None else fr.lam_of(d)
+        if math.sqrt(s[0] ** 2 + s[1] ** 2 + (lam * s[2]) ** 2) <= self.slip_tol:
+            return None  # stationary (a stuck tip's twist is round-off): a constraint wrench
+        return fr.law.wrench(s, N, fr.mu, lam)
+
+    def _wrench_estimate(self, s: np.ndarray, N: float, d: float) -> np.ndarray:
+        """The held tangential reading plus the model's increment since it was sampled."""
+        F = self.F_prev[:3]
+        if self._held is None:
+            return F
+        now = self._model_wrench(s, N, d)
+        if now is None:
+            return F
+        s_h, N_h, d_h = self._held
+        then = self._model_wrench(s_h, N_h, d_h)
+        if then is None:
+            return F
+        return F + (now - then)
 
     def _model_terms(self, t: float, sol):
         """The controller's model terms at the grid state of sol (found among output()'s calls)."""
@@ -313,9 +342,12 @@ class RobustSlipController(Drive):
     def _measured_wrench(self, sol) -> np.ndarray:
         """The wrench reading of the grid solution: [f_x, f_y, M_c] from the sensor, N_c."""
         F = np.empty(4)
-        F[:3] = (sol.F_c[:3] if self.reading == "same-step" else self.F_prev[:3]) + self._noise[:3]
         tip = (self.model if self.model is not None else self._plant).tip
         F[3] = tip.N_el(sol.d) - tip.C_eq * sol.d_dot + self._noise[3]
+        if self.reading == "same-step":
+            F[:3] = sol.F_c[:3] + self._noise[:3]
+        else:
+            F[:3] = self._wrench_estimate(sol.s_c, F[3], sol.d) + self._noise[:3]
         return F
 
     def step_start(self, t: float, sol) -> None:
@@ -360,5 +392,6 @@ class RobustSlipController(Drive):
         d_des = tip.d_of_N(self.N_ini + self.gains.K_s * self.Phi)
         self._ref = self._Ad @ self._ref + self._Bd * d_des
         self.F_prev = sol.F_c.copy()
+        self._held = (sol.s_c.copy(), N_meas, sol.d)
         self._noise = self._draw()
         self.version += 1  # outputs changed: cached solutions are stale
