@@ -228,8 +228,9 @@ def render_robust(data: dict[str, Any], fig_rel: str) -> list[str]:
         "Noise: Gaussian on all four wrench components, one sample per grid step, standard "
         "deviation p·N_ini on f_x, f_y, N_c and p·N_ini·λ_c(N_ini) on M_c (seeded). The paper's "
         "controller with the delayed reading lifts off at dt = 1 ms (next section). The delayed "
-        "reading cancels the tangential wrench one step late; the normal force is read from the "
-        "deformation and is never late."
+        "reading holds the tangential wrench of the previous grid step and adds the nominal "
+        "friction law's change since that sample while the tip slides (a one-step predictor, "
+        "control/robust.py); the normal force is read from the deformation and is never late."
     )
     w("")
     head = " | ".join(f"{k} (Δ vs same-step)" for k in SENSOR_KEYS)

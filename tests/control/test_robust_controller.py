@@ -150,16 +150,65 @@ def test_s2_mu03_claims():
     assert summary["metrics"]["final_delta_s"] <= 1e-6
 
 
-def test_delayed_reading_at_1ms_stays_close_to_same_step(s1_robust):
-    """The paper's controller lifts off here (docs); the robust one finishes close to same-step."""
+def _within(a, b, rel: float, key: str) -> None:
+    """a within rel of b (elementwise for lists); zero-valued metrics within 1e-6 absolute."""
+    a, b = np.atleast_1d(np.asarray(a, float)), np.atleast_1d(np.asarray(b, float))
+    assert a.shape == b.shape, key
+    tol = np.maximum(rel * np.abs(b), 1e-6 if key.endswith("delta_s") else 0.0)
+    assert (np.abs(a - b) <= tol).all(), (key, a, b)
+
+
+def test_delayed_reading_at_1ms_agrees_with_same_step_on_every_metric(s1_robust):
+    """Issue 11: paper-s1-robust with the wrench read one grid step late (dt = 1 ms) finishes ok
+    and every metric of summary.json is within 20 % of the same-step run (the paper's
+    controller lifts off here, docs/paper-reproduction.md). The mechanism, asserted below with
+    the predictor switched off: at the end of the slip the friction wrench is a damper of
+    coefficient mu N / |s'| on the tip's own motion, far faster than the 1 ms sample."""
     summary, _ = _run("paper-s1-robust", **{"controller.reading": "delayed"})
-    same = s1_robust[0]["metrics"]
-    m = summary["metrics"]
     assert summary["status"] == "ok"
-    for key in ("peak_delta_s", "final_N_c", "peak_N_c", "slip_stop_time_s"):
-        assert abs(m[key] - same[key]) <= 0.2 * abs(same[key]), key
-    # the tracking error grows most (the tangential wrench is cancelled one step late)
-    assert m["max_tracking_error_m"] <= 1.4 * same["max_tracking_error_m"]
+    same, m = s1_robust[0]["metrics"], summary["metrics"]
+    assert set(m) == set(same)
+    for key, value in same.items():
+        _within(m[key], value, 0.2, key)
+    for key, value in s1_robust[0]["diagnostics"].items():
+        _within(summary["diagnostics"][key], value, 0.2, key)
+
+
+def test_delayed_reading_without_the_predictor_leaves_the_path():
+    """Ablation: the held reading alone (no model increment) cancels the end-of-slip friction
+    a step late; the object leaves the path by several times the same-step deviation."""
+    sc = load_scenario("paper-s1-robust").with_overrides({"sim.t_end": 0.5})
+    same = run_setup(build(sc)).summary["metrics"]
+    setup = build(sc.with_overrides({"controller.reading": "delayed"}))
+    with_pred = run_setup(setup).summary["metrics"]
+    setup.controller.friction = None
+    without = run_setup(setup).summary["metrics"]
+    dev = "max_path_deviation_m"
+    assert abs(with_pred[dev] - same[dev]) <= 0.2 * same[dev]
+    assert without[dev] > 2.0 * same[dev]
+
+
+def test_wrench_predictor_is_the_friction_law_in_slippage_and_the_reading_in_stick():
+    """With the nominal law equal to the plant's, the estimate of a held slippage reading is the
+    friction wrench of the current twist (Eq. 5); a stationary tip (round-off twist) keeps the
+    held reading (a constraint wrench the law does not give)."""
+    ctrl = build(load_scenario("paper-s1-robust").with_overrides(
+        {"controller.reading": "delayed"})).controller
+    fr = ctrl.friction
+    d = 0.0165
+    lam = fr.lam_of(d)
+    s_h, N_h = np.array([1e-3, -2e-4, 0.4]), 1.3
+    s_n, N_n = np.array([-5e-4, 3e-4, 0.2]), 1.45
+    ctrl.F_prev = np.r_[fr.law.wrench(s_h, N_h, fr.mu, lam), N_h]
+    ctrl._held = (s_h, N_h, d)
+    est = ctrl._wrench_estimate(s_n, N_n, d)
+    expect = -fr.mu * N_n * np.array([s_n[0], s_n[1], lam**2 * s_n[2]]) / np.sqrt(
+        s_n[0] ** 2 + s_n[1] ** 2 + (lam * s_n[2]) ** 2
+    )
+    np.testing.assert_allclose(est, expect, rtol=1e-12, atol=1e-15)
+    assert np.hypot(est[0], est[1]) ** 2 + (est[2] / lam) ** 2 == pytest.approx((fr.mu * N_n) ** 2)
+    stuck = np.array([0.0, 1.4e-17, 0.0])
+    np.testing.assert_array_equal(ctrl._wrench_estimate(stuck, N_n, d), ctrl.F_prev[:3])
 
 
 def test_sensor_noise_is_seeded_and_deterministic():

@@ -65,6 +65,41 @@ delayed reading and the noise sample are held over a grid step and updated in
 :meth:`step_end`; the observer is updated in :meth:`step_start` from the grid solution of t_k
 (so the torque recorded at t_k is the one before that update).
 
+**The delayed reading: a one-step wrench predictor** (``reading = "delayed"``). The sensor's
+tangential wrench of t_k is used over [t_k+1, t_k+2]. Why holding it alone is not enough
+(measured on paper-s1-robust, dt = 1 ms): the same-step run cancels the tangential wrench
+exactly (Eq. 18 solved with the plant), a held one lags it. Most of the time the lag is
+harmless: when stuck, the wrench is the constraint force that drags the object and changes
+smoothly, and the one-step-late loop it closes converges (gain about m_o / (m_o + m_eff) < 1).
+At the end of a slip it is not. In slippage the wrench is Eq. 5,
+``F_t = -mu N W s' / |s'|_lambda``, so near the stop it acts as a damper of coefficient
+mu N / |s'|_lambda on the tip's own motion. That coefficient grows without bound as the slip
+ends: about 160 N s/m at t = 0.24 s, so the time constant m_eff / (mu N / |s'|) is under the 1 ms
+sample. The held reading cancels a force that has already changed, and the slip direction
+reverses (f_y changes sign), N_c dips and the object leaves the path: max path deviation
+5.35 mm against 1.12 mm same-step, max tracking error +28 %. Two checks showed it is a
+sampling problem, not a delay problem. A zero-order hold with no delay (the wrench of t_k held
+over [t_k, t_k+1]) does the same (+39 %). And the observer already turns the delay into a
+plain hold: its residual contains J_c^T (F(t_k) - F_held). Filtering faster or slower does
+not help (dob_bandwidth 200 to 5000 rad/s: +26 % to +39 %).
+
+The fix is a predictor in the Smith-predictor sense. The measurement supplies the value, and
+the controller's own nominal contact model (:attr:`friction`: friction law, mu_c, lambda_c of
+the nominal tip) supplies the change the hold hides:
+``F_hat(t) = F_meas(t_k) + W(s'(t), N(t)) - W(s'(t_k), N(t_k))``. Here W is the law's slippage
+wrench and s', N are what the controller already measures (the tactile slip twist and N_c from
+the deformation, both never late). The increment is used only when the tip slides at both
+instants (|s'|_lambda > :attr:`slip_tol`). A stationary tip's wrench is a constraint force the
+law does not give: the held reading is kept there, and also across a stick/slip transition.
+With an exact contact model the predictor gives the plant's wrench while the tip slides. A
+wrong mu scales only the increment, not the value. Measured: the delayed run is then within
+1.3 % of the same-step run on every metric. With mu in the predictor 20 % low / high:
+path deviation +24 % / +15 %, tracking error -0.9 % / -1.0 %. With mu 50 % low: still ok,
+path deviation +170 %, tracking error +3 %. The observer's residual uses the same estimate
+that was applied at t_k (delay-consistent), so it measures only what the predictor misses.
+``friction = None`` switches the predictor off (the held reading alone; tested as the
+ablation).
+
 References (also in docs/paper-reproduction.md):
 
 * M. H. Raibert, J. J. Craig, "Hybrid position/force control of manipulators", ASME J. Dyn.
@@ -176,6 +211,10 @@ class RobustSlipController(Drive):
         noise: Gaussian noise on the measured wrench.
         dt: sample period of the digital part (integrator, sensor) [s]: the simulator's step.
         sigma_min, rho, K_post, q_post: the J_t inverse, as in the paper controller.
+        friction: the controller's nominal tip contact (friction law, mu_c, lambda_c), the model
+            of the delayed reading's one-step predictor (module docstring); None: no predictor.
+        slip_tol: sliding speed |s'|_lambda [m/s] under which the tip counts as stationary for
+            the predictor (a stuck tip's twist is round-off, ~1e-17 m/s).
     """
 
     path: Path
@@ -197,6 +236,10 @@ class RobustSlipController(Drive):
         check_reading_and_N_ini(self.reading, self.N_ini)
         if not (math.isfinite(self.dt) and self.dt > 0):
             raise ParameterError(f"controller dt must be a finite number > 0 s, got {self.dt!r}")
+        if not (math.isfinite(self.slip_tol) and self.slip_tol >= 0):
+            raise ParameterError(
+                f"controller slip_tol must be a finite number >= 0 m/s, got {self.slip_tol!r}"
+            )
         self.reset()
 
     def reset(self) -> None:
@@ -301,6 +344,8 @@ class RobustSlipController(Drive):
             if self.noise.active:
                 tau0 = tau0 - (Jc_T[:, :3] @ self._noise[:3])
             return DriveOutput(tau0, K, a, x_des, N_des)
+        # delayed: the held sensor wrench plus the nominal friction law's change since it was
+        # sampled, while the tip slides (the one-step predictor, module docstring)
         F_hat = self._wrench_estimate(slip[0], N_meas, d)
         tau0 = tau0 - (Jc_T[:, :3] @ (F_hat + self._noise[:3]))
         return DriveOutput(tau0, K, a, x_des, N_des)
