@@ -215,6 +215,11 @@ class RobustSlipController(Drive):
             of the delayed reading's one-step predictor (module docstring); None: no predictor.
         slip_tol: sliding speed |s'|_lambda [m/s] under which the tip counts as stationary for
             the predictor (a stuck tip's twist is round-off, ~1e-17 m/s).
+        normal_force: where N_c comes from: "deformation" (Eq. 14 on the measured d, d' with the
+            nominal tip law, never late; the default) or "sensor" (the wrench sensor's N_c, one
+            step late; only with reading = "delayed"). "sensor" is for a plant whose d is not a
+            deformation, e.g. the MuJoCo twin's rigid-sphere stand-in (d from the measured
+            force): Eq. 14 there would add a fictitious damper C_eq d' (docs/mujoco.md).
     """
 
     path: Path
@@ -231,11 +236,22 @@ class RobustSlipController(Drive):
     q_post: np.ndarray | None = None
     friction: Contact | None = None
     slip_tol: float = 1e-6
+    normal_force: str = "deformation"
 
     def __post_init__(self) -> None:
         check_reading_and_N_ini(self.reading, self.N_ini)
         if not (math.isfinite(self.dt) and self.dt > 0):
             raise ParameterError(f"controller dt must be a finite number > 0 s, got {self.dt!r}")
+        if self.normal_force not in ("deformation", "sensor"):
+            raise ParameterError(
+                "controller normal_force must be 'deformation' or 'sensor', got "
+                f"{self.normal_force!r}"
+            )
+        if self.normal_force == "sensor" and self.reading != "delayed":
+            raise ParameterError(
+                "controller normal_force = 'sensor' needs reading = 'delayed' (the same-step "
+                "normal force is not known before the step's solve)"
+            )
         if not (math.isfinite(self.slip_tol) and self.slip_tol >= 0):
             raise ParameterError(
                 f"controller slip_tol must be a finite number >= 0 m/s, got {self.slip_tol!r}"
@@ -309,7 +325,7 @@ class RobustSlipController(Drive):
             self._ref = np.array([d, d_dot])
         N_ref = tip.N_el(self._ref[0]) - tip.C_eq * self._ref[1]
         # normal force from the deformation sensor and the nominal tip law (Eq. 14), never late
-        N_meas = tip.N_el(d) - tip.C_eq * d_dot + self._noise[3]
+        N_meas = self._normal_force(d, d_dot)
         a = np.empty(3)
         a[:2] = xdd_des + g.K_Tv * (xd_des - v_o[:2]) + g.K_Tp * (x_des - q_o[:2])  # Eq. 21
         # parallel force/position control in the normal direction: Eq. 24 on the measured d,
@@ -350,6 +366,13 @@ class RobustSlipController(Drive):
         tau0 = tau0 - (Jc_T[:, :3] @ (F_hat + self._noise[:3]))
         return DriveOutput(tau0, K, a, x_des, N_des)
 
+    def _normal_force(self, d: float, d_dot: float) -> float:
+        """The measured N_c [N]: Eq. 14 on the deformation, or the held sensor reading."""
+        if self.normal_force == "sensor":
+            return float(self.F_prev[3]) + self._noise[3]
+        tip = (self.model if self.model is not None else self._plant).tip
+        return tip.N_el(d) - tip.C_eq * d_dot + self._noise[3]
+
     def _model_wrench(self, s: np.ndarray, N: float, d: float) -> np.ndarray | None:
         """The nominal friction law's wrench [f_x, f_y, M_c] for the slip twist s, or None."""
         fr = self.friction
@@ -387,8 +410,7 @@ class RobustSlipController(Drive):
     def _measured_wrench(self, sol) -> np.ndarray:
         """The wrench reading of the grid solution: [f_x, f_y, M_c] from the sensor, N_c."""
         F = np.empty(4)
-        tip = (self.model if self.model is not None else self._plant).tip
-        F[3] = tip.N_el(sol.d) - tip.C_eq * sol.d_dot + self._noise[3]
+        F[3] = self._normal_force(sol.d, sol.d_dot)
         if self.reading == "same-step":
             F[:3] = sol.F_c[:3] + self._noise[:3]
         else:

@@ -49,6 +49,7 @@ import mujoco
 import numpy as np
 
 from ..build import build
+from ..control.robust import RobustSlipController
 from ..errors import ParameterError
 from ..results import (
     RESULT_KEYS,
@@ -165,6 +166,12 @@ def _run_twin(
 
     ctrl = setup.controller
     ctrl.reading = "delayed"
+    if isinstance(ctrl, RobustSlipController):
+        # the stand-in's d comes from the measured force and its d' is the rigid sphere's:
+        # Eq. 14 on them would cancel a fictitious damper C_eq d' (an anti-damper of 300 N s/m
+        # on the finger); read N_c from the sensor, and MuJoCo's creeping stiction as stuck
+        ctrl.normal_force = "sensor"
+        ctrl.slip_tol = STICK_SPEED
     ctrl.reset()
     ctrl.bind(plant)
     t_end = setup.t_end
