@@ -80,8 +80,9 @@ reverses (f_y changes sign), N_c dips and the object leaves the path: max path d
 5.35 mm against 1.12 mm same-step, max tracking error +28 %. Two checks showed it is a
 sampling problem, not a delay problem. A zero-order hold with no delay (the wrench of t_k held
 over [t_k, t_k+1]) does the same (+39 %). And the observer already turns the delay into a
-plain hold: its residual contains J_c^T (F(t_k) - F_held). Filtering faster or slower does
-not help (dob_bandwidth 200 to 5000 rad/s: +26 % to +39 %).
+plain hold: its residual contains J_c^T (F(t_k) - F_held). Filtering faster does not help
+(dob_bandwidth 1000 and 5000 rad/s: +35 % and +39 %); slower loses the contact (200 rad/s:
+lift-off at 3 ms).
 
 The fix is a predictor in the Smith-predictor sense. The measurement supplies the value, and
 the controller's own nominal contact model (:attr:`friction`: friction law, mu_c, lambda_c of
@@ -262,7 +263,7 @@ class RobustSlipController(Drive):
         self.Phi = 0.0
         self.I = 0.0
         self.F_prev = np.zeros(4)
-        self._held = None  # (slip twist, lambda, N) when the held reading was sampled
+        self._held = None  # (slip twist, N_c, d) when the held reading was sampled
         self.version = 0
         self.n_damped = 0
         self._rng = np.random.default_rng(self.noise.seed)
@@ -459,6 +460,8 @@ class RobustSlipController(Drive):
         d_des = tip.d_of_N(self.N_ini + self.gains.K_s * self.Phi)
         self._ref = self._Ad @ self._ref + self._Bd * d_des
         self.F_prev = sol.F_c.copy()
-        self._held = (sol.s_c.copy(), N_meas, sol.d)
+        # the instant of the new held reading: its twist, N_c (the sensor's own with "sensor")
+        N_held = N_meas if self.normal_force == "deformation" else float(sol.F_c[3])
+        self._held = (sol.s_c.copy(), N_held, sol.d)
         self._noise = self._draw()
         self.version += 1  # outputs changed: cached solutions are stale
