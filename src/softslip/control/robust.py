@@ -65,6 +65,42 @@ delayed reading and the noise sample are held over a grid step and updated in
 :meth:`step_end`; the observer is updated in :meth:`step_start` from the grid solution of t_k
 (so the torque recorded at t_k is the one before that update).
 
+**The delayed reading: a one-step wrench predictor** (``reading = "delayed"``). The sensor's
+tangential wrench of t_k is used over [t_k+1, t_k+2]. Why holding it alone is not enough
+(measured on paper-s1-robust, dt = 1 ms): the same-step run cancels the tangential wrench
+exactly (Eq. 18 solved with the plant), a held one lags it. Most of the time the lag is
+harmless: when stuck, the wrench is the constraint force that drags the object and changes
+smoothly, and the one-step-late loop it closes converges (gain about m_o / (m_o + m_eff) < 1).
+At the end of a slip it is not. In slippage the wrench is Eq. 5,
+``F_t = -mu N W s' / |s'|_lambda``, so near the stop it acts as a damper of coefficient
+mu N / |s'|_lambda on the tip's own motion. That coefficient grows without bound as the slip
+ends: about 160 N s/m at t = 0.24 s, so the time constant m_eff / (mu N / |s'|) is under the 1 ms
+sample. The held reading cancels a force that has already changed, and the slip direction
+reverses (f_y changes sign), N_c dips and the object leaves the path: max path deviation
+5.35 mm against 1.12 mm same-step, max tracking error +28 %. Two checks showed it is a
+sampling problem, not a delay problem. A zero-order hold with no delay (the wrench of t_k held
+over [t_k, t_k+1]) does the same (+39 %). And the observer already turns the delay into a
+plain hold: its residual contains J_c^T (F(t_k) - F_held). Filtering faster does not help
+(dob_bandwidth 1000 and 5000 rad/s: +35 % and +39 %); slower loses the contact (200 rad/s:
+lift-off at 3 ms).
+
+The fix is a predictor in the Smith-predictor sense. The measurement supplies the value, and
+the controller's own nominal contact model (:attr:`friction`: friction law, mu_c, lambda_c of
+the nominal tip) supplies the change the hold hides:
+``F_hat(t) = F_meas(t_k) + W(s'(t), N(t)) - W(s'(t_k), N(t_k))``. Here W is the law's slippage
+wrench and s', N are what the controller already measures (the tactile slip twist and N_c from
+the deformation, both never late). The increment is used only when the tip slides at both
+instants (|s'|_lambda > :attr:`slip_tol`). A stationary tip's wrench is a constraint force the
+law does not give: the held reading is kept there, and also across a stick/slip transition.
+With an exact contact model the predictor gives the plant's wrench while the tip slides. A
+wrong mu scales only the increment, not the value. Measured: the delayed run is then within
+1.3 % of the same-step run on every metric. With mu in the predictor 20 % low / high:
+path deviation +24 % / +15 %, tracking error -0.9 % / -1.0 %. With mu 50 % low: still ok,
+path deviation +170 %, tracking error +3 %. The observer's residual uses the same estimate
+that was applied at t_k (delay-consistent), so it measures only what the predictor misses.
+``friction = None`` switches the predictor off (the held reading alone; tested as the
+ablation).
+
 References (also in docs/paper-reproduction.md):
 
 * M. H. Raibert, J. J. Craig, "Hybrid position/force control of manipulators", ASME J. Dyn.
@@ -88,6 +124,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import expm
 
+from ..contact import Contact
 from ..errors import ParameterError
 from ..robot.finger import Finger
 from .base import Drive, DriveOutput
@@ -175,6 +212,15 @@ class RobustSlipController(Drive):
         noise: Gaussian noise on the measured wrench.
         dt: sample period of the digital part (integrator, sensor) [s]: the simulator's step.
         sigma_min, rho, K_post, q_post: the J_t inverse, as in the paper controller.
+        friction: the controller's nominal tip contact (friction law, mu_c, lambda_c), the model
+            of the delayed reading's one-step predictor (module docstring); None: no predictor.
+        slip_tol: sliding speed |s'|_lambda [m/s] under which the tip counts as stationary for
+            the predictor (a stuck tip's twist is round-off, ~1e-17 m/s).
+        normal_force: where N_c comes from: "deformation" (Eq. 14 on the measured d, d' with the
+            nominal tip law, never late; the default) or "sensor" (the wrench sensor's N_c, one
+            step late; only with reading = "delayed"). "sensor" is for a plant whose d is not a
+            deformation, e.g. the MuJoCo twin's rigid-sphere stand-in (d from the measured
+            force): Eq. 14 there would add a fictitious damper C_eq d' (docs/mujoco.md).
     """
 
     path: Path
@@ -189,17 +235,35 @@ class RobustSlipController(Drive):
     rho: float = 1e-2
     K_post: float = 10.0
     q_post: np.ndarray | None = None
+    friction: Contact | None = None
+    slip_tol: float = 1e-6
+    normal_force: str = "deformation"
 
     def __post_init__(self) -> None:
         check_reading_and_N_ini(self.reading, self.N_ini)
         if not (math.isfinite(self.dt) and self.dt > 0):
             raise ParameterError(f"controller dt must be a finite number > 0 s, got {self.dt!r}")
+        if self.normal_force not in ("deformation", "sensor"):
+            raise ParameterError(
+                "controller normal_force must be 'deformation' or 'sensor', got "
+                f"{self.normal_force!r}"
+            )
+        if self.normal_force == "sensor" and self.reading != "delayed":
+            raise ParameterError(
+                "controller normal_force = 'sensor' needs reading = 'delayed' (the same-step "
+                "normal force is not known before the step's solve)"
+            )
+        if not (math.isfinite(self.slip_tol) and self.slip_tol >= 0):
+            raise ParameterError(
+                f"controller slip_tol must be a finite number >= 0 m/s, got {self.slip_tol!r}"
+            )
         self.reset()
 
     def reset(self) -> None:
         self.Phi = 0.0
         self.I = 0.0
         self.F_prev = np.zeros(4)
+        self._held = None  # (slip twist, N_c, d) when the held reading was sampled
         self.version = 0
         self.n_damped = 0
         self._rng = np.random.default_rng(self.noise.seed)
@@ -262,7 +326,7 @@ class RobustSlipController(Drive):
             self._ref = np.array([d, d_dot])
         N_ref = tip.N_el(self._ref[0]) - tip.C_eq * self._ref[1]
         # normal force from the deformation sensor and the nominal tip law (Eq. 14), never late
-        N_meas = tip.N_el(d) - tip.C_eq * d_dot + self._noise[3]
+        N_meas = self._normal_force(d, d_dot)
         a = np.empty(3)
         a[:2] = xdd_des + g.K_Tv * (xd_des - v_o[:2]) + g.K_Tp * (x_des - q_o[:2])  # Eq. 21
         # parallel force/position control in the normal direction: Eq. 24 on the measured d,
@@ -297,8 +361,42 @@ class RobustSlipController(Drive):
             if self.noise.active:
                 tau0 = tau0 - (Jc_T[:, :3] @ self._noise[:3])
             return DriveOutput(tau0, K, a, x_des, N_des)
-        tau0 = tau0 - (Jc_T[:, :3] @ (self.F_prev[:3] + self._noise[:3]))
+        # delayed: the held sensor wrench plus the nominal friction law's change since it was
+        # sampled, while the tip slides (the one-step predictor, module docstring)
+        F_hat = self._wrench_estimate(slip[0], N_meas, d)
+        tau0 = tau0 - (Jc_T[:, :3] @ (F_hat + self._noise[:3]))
         return DriveOutput(tau0, K, a, x_des, N_des)
+
+    def _normal_force(self, d: float, d_dot: float) -> float:
+        """The measured N_c [N]: Eq. 14 on the deformation, or the held sensor reading."""
+        if self.normal_force == "sensor":
+            return float(self.F_prev[3]) + self._noise[3]
+        tip = (self.model if self.model is not None else self._plant).tip
+        return tip.N_el(d) - tip.C_eq * d_dot + self._noise[3]
+
+    def _model_wrench(self, s: np.ndarray, N: float, d: float) -> np.ndarray | None:
+        """The nominal friction law's wrench [f_x, f_y, M_c] for the slip twist s, or None."""
+        fr = self.friction
+        if fr is None or not N > 0.0:
+            return None
+        lam = fr.lam if fr.lam is not None else fr.lam_of(d)
+        if math.sqrt(s[0] ** 2 + s[1] ** 2 + (lam * s[2]) ** 2) <= self.slip_tol:
+            return None  # stationary (a stuck tip's twist is round-off): a constraint wrench
+        return fr.law.wrench(s, N, fr.mu, lam)
+
+    def _wrench_estimate(self, s: np.ndarray, N: float, d: float) -> np.ndarray:
+        """The held tangential reading plus the model's increment since it was sampled."""
+        F = self.F_prev[:3]
+        if self._held is None:
+            return F
+        now = self._model_wrench(s, N, d)
+        if now is None:
+            return F
+        s_h, N_h, d_h = self._held
+        then = self._model_wrench(s_h, N_h, d_h)
+        if then is None:
+            return F
+        return F + (now - then)
 
     def _model_terms(self, t: float, sol):
         """The controller's model terms at the grid state of sol (found among output()'s calls)."""
@@ -313,9 +411,11 @@ class RobustSlipController(Drive):
     def _measured_wrench(self, sol) -> np.ndarray:
         """The wrench reading of the grid solution: [f_x, f_y, M_c] from the sensor, N_c."""
         F = np.empty(4)
-        F[:3] = (sol.F_c[:3] if self.reading == "same-step" else self.F_prev[:3]) + self._noise[:3]
-        tip = (self.model if self.model is not None else self._plant).tip
-        F[3] = tip.N_el(sol.d) - tip.C_eq * sol.d_dot + self._noise[3]
+        F[3] = self._normal_force(sol.d, sol.d_dot)
+        if self.reading == "same-step":
+            F[:3] = sol.F_c[:3] + self._noise[:3]
+        else:
+            F[:3] = self._wrench_estimate(sol.s_c, F[3], sol.d) + self._noise[:3]
         return F
 
     def step_start(self, t: float, sol) -> None:
@@ -360,5 +460,8 @@ class RobustSlipController(Drive):
         d_des = tip.d_of_N(self.N_ini + self.gains.K_s * self.Phi)
         self._ref = self._Ad @ self._ref + self._Bd * d_des
         self.F_prev = sol.F_c.copy()
+        # the instant of the new held reading: its twist, N_c (the sensor's own with "sensor")
+        N_held = N_meas if self.normal_force == "deformation" else float(sol.F_c[3])
+        self._held = (sol.s_c.copy(), N_held, sol.d)
         self._noise = self._draw()
         self.version += 1  # outputs changed: cached solutions are stale
