@@ -122,7 +122,6 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import expm
 
 from ..contact import Contact
 from ..errors import ParameterError
@@ -276,6 +275,8 @@ class RobustSlipController(Drive):
         self._ref: np.ndarray | None = None
         g = self.gains
         A = np.array([[0.0, 1.0], [-g.K_Np, -g.K_Nv]])
+        from scipy.linalg import expm  # here, not at the top: keeps `import softslip` light
+
         # ZOH: [Ad Bd; 0 1] = expm([[A, b], [0, 0]] dt), b = [0, K_Np]
         E = np.zeros((3, 3))
         E[:2, :2] = A
