@@ -92,7 +92,12 @@ def test_json_schema_and_validation_refuse_the_same_bad_values():
                 continue
             for value in _bad_values(check):
                 bad = copy.deepcopy(raw)
-                bad.setdefault(section, {})[key] = value
+                if "." in section:  # a law's sub-table, e.g. [tip.patch], with that law
+                    parent, child = section.split(".", 1)
+                    bad[parent]["law"] = child
+                    bad[parent].setdefault(child, {})[key] = value
+                else:
+                    bad.setdefault(section, {})[key] = value
                 assert list(validator.iter_errors(bad)), (section, key, value)
                 with pytest.raises(ScenarioError, match=key):
                     validate(bad, "bad.toml")
@@ -104,6 +109,8 @@ def test_required_keys_are_required_in_both():
     schema = json.loads((DOCS / "scenario.schema.json").read_text())
     for section, spec in SCHEMA.items():
         req = sorted(k for k, (_c, _v, d) in spec.items() if d is REQUIRED)
-        node = schema if section == "" else schema["properties"][section]
+        node = schema
+        for part in section.split(".") if section else ():  # [tip.patch] nests under [tip]
+            node = node["properties"][part]
         have = sorted(k for k in node.get("required", []) if k not in SCHEMA)
         assert have == req, section

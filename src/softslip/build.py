@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .contact import Contact, FrictionRegion
+from .contact import Contact, FrictionRegion, make_law
 from .control import CirclePath, EllipsePath, Gains, LinePath, Path, SlipController
 from .control.robust import ForceGains, RobustSlipController, WrenchNoise
 from .errors import KinematicsError, ParameterError, ScenarioError
@@ -123,8 +123,14 @@ def build(scenario: Scenario) -> Setup:
         obj = _scaled_object(obj, pl["object_mass_scale"])
 
     regions = [FrictionRegion(r["y_min"], r["y_max"], r["mu"]) for r in P["ground"]["regions"]]
-    ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions)
-    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c)
+    try:  # friction laws by name (softslip.contact.registry); sub-tables [ground.LAW], [tip.LAW]
+        law_g = make_law(P["ground"]["law"], P["ground"].get(P["ground"]["law"]), "ground",
+                         footprint=(obj.a, obj.b))
+        law_c = make_law(t["law"], t.get(t["law"]), "tip", k=tip.k)
+    except ParameterError as exc:
+        raise ScenarioError(f"{src}: {exc}") from exc
+    ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions, law=law_g)
+    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c, law=law_c)
     system = System(
         obj,
         ground,

@@ -132,6 +132,11 @@ _regions.json_schema = {
     },
 }
 
+# friction laws of [tip] law / [ground] law (softslip.contact.registry); a law's parameters live
+# in the sub-table [tip.NAME] / [ground.NAME] (a SCHEMA section with a dotted name, see SUBTABLES)
+LAWS = ("ellipsoid", "patch")
+_LAW_VALID = "'ellipsoid' or 'patch' (friction law, docs/friction-laws.md)"
+
 # section -> key -> (check, description of the valid values, default or REQUIRED)
 REQUIRED = object()
 SCHEMA: dict[str, dict[str, tuple]] = {
@@ -165,6 +170,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "C_eq": (_nonneg, _NONNEG + " [N s/m]", REQUIRED),
         "mu": (_nonneg, _NONNEG + " (tip/object friction coefficient mu_c)", REQUIRED),
         "N_max": (_pos, _POS + " [N] (tip force limit; the run stops beyond it)", 50.0),
+        "law": (_one_of(*LAWS), _LAW_VALID, "ellipsoid"),
     },
     "object": {
         "urdf": (_str, "a URDF path of a planar object (joints x, y, theta)", "models/box.urdf"),
@@ -172,6 +178,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     "ground": {
         "mu": (_nonneg, _NONNEG + " (object/ground friction coefficient mu_g)", REQUIRED),
         "regions": (_regions, "a list of tables {y_min, y_max, mu} (Eq. 28)", []),
+        "law": (_one_of(*LAWS), _LAW_VALID, "ellipsoid"),
     },
     "controller": {
         "N_ini": (_pos, _POS + " [N]", REQUIRED),
@@ -269,7 +276,31 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     },
 }
 # sections that a scenario may leave out (the others are required)
-OPTIONAL_SECTIONS = ("plant", "study", "object", "mujoco")
+# the patch law's options (softslip.contact.patch; both contacts take the same keys)
+def _nodes(v):
+    return _int(v) and 2 <= v <= 2000
+
+
+def _far(v):
+    return _num(v) and v > 1
+
+
+_nodes.json_schema = {"type": "integer", "minimum": 2, "maximum": 2000}
+_far.json_schema = {"type": "number", "exclusiveMinimum": 1}
+_PATCH_SECTION = {
+    "n_radial": (_nodes, "a whole number in [2, 2000] (Gauss nodes per radial piece of the "
+                 "disc's rule; tip only)", 48),
+    "n_far": (_nodes, "a whole number in [2, 2000] (far-field Gauss nodes per direction)", 16),
+    "far": (_far, "a finite number > 1 (the ICR counts as far beyond this many patch radii)",
+            4.0),
+}
+SCHEMA["tip.patch"] = _PATCH_SECTION
+SCHEMA["ground.patch"] = dict(_PATCH_SECTION)
+#: sections with a dotted name are sub-tables: "tip.patch" is [tip.patch], i.e. raw["tip"]["patch"];
+#: optional, validated like a section, stored as params["tip"]["patch"] only when given, and
+#: only allowed with the matching law ([tip] law = "patch").
+SUBTABLES = tuple(s for s in SCHEMA if "." in s)
+OPTIONAL_SECTIONS = ("plant", "study", "object", "mujoco", *SUBTABLES)
 # JSON Schema of the checks written inline in SCHEMA
 SCHEMA["finger"]["actuated"][0].json_schema = {
     "type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1
@@ -355,7 +386,7 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
     """Check every key of a parsed scenario; fill defaults; return a Scenario."""
     params: dict[str, Any] = {}
     for key in raw:
-        if key not in SCHEMA[""] and key not in SCHEMA:
+        if key not in SCHEMA[""] and (key not in SCHEMA or key in SUBTABLES):
             raise ScenarioError(
                 f"{source}: unknown key {key!r}; top-level keys: {sorted(SCHEMA[''])}, "
                 f"sections: {sorted(s for s in SCHEMA if s)}"
@@ -363,6 +394,13 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
     for section, spec in SCHEMA.items():
         if section == "":
             table = {k: v for k, v in raw.items() if k in SCHEMA[""]}
+        elif section in SUBTABLES:
+            parent, child = section.split(".", 1)
+            table = raw.get(parent, {}).get(child) if isinstance(raw.get(parent), dict) else None
+            if table is None:
+                continue
+            if not isinstance(table, dict):
+                raise ScenarioError(f"{source}: [{section}] must be a table, got {_show(table)}")
         else:
             table = raw.get(section)
             optional = section in OPTIONAL_SECTIONS
@@ -377,7 +415,7 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
             if not isinstance(table, dict):
                 raise ScenarioError(f"{source}: [{section}] must be a table, got {_show(table)}")
         for key in table:
-            if key not in spec:
+            if key not in spec and f"{section}.{key}" not in SUBTABLES:
                 raise ScenarioError(
                     f"{source}: unknown key {key!r} in [{section}]; valid keys: {sorted(spec)}"
                 )
@@ -402,6 +440,9 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
                 out[key] = copy.deepcopy(default)
         if section == "":
             params.update(out)
+        elif section in SUBTABLES:
+            parent, child = section.split(".", 1)
+            params[parent][child] = out
         else:
             params[section] = out
     _cross_checks(params, source)
@@ -453,6 +494,13 @@ def _cross_checks(p: dict, source: str) -> None:
                            "noise is an option of kind = 'robust')")
     if p["tip"]["gamma"] >= 1:
         raise _err(source, "tip", "gamma", p["tip"]["gamma"], "< 1 (power law r = c N^gamma)")
+    for sub in SUBTABLES:  # a law's sub-table only with that law
+        parent, child = sub.split(".", 1)
+        if child in p[parent] and p[parent]["law"] != child:
+            raise ScenarioError(
+                f"{source}: [{sub}] is given but [{parent}] law = {p[parent]['law']!r}; "
+                f"set [{parent}] law = {child!r} or remove [{sub}]"
+            )
 
 
 # ---------------------------------------------------------------------------- loading

@@ -81,7 +81,12 @@ NOTES: dict[str, str] = {
         "(redundant fingers). `torque_limits`: torques beyond the URDF effort are recorded in "
         "summary.json `limits`, or stop the run."
     ),
-    "ground": "Each region is a band `y_min < y < y_max` with its own `mu` (Eq. 28).",
+    "ground": (
+        "Each region is a band `y_min < y < y_max` with its own `mu` (Eq. 28). `law` (here and "
+        "in `[tip]`): the friction law of the contact, the ellipsoidal limit surface of Eq. 1 "
+        "(default) or the exact limit surface of the contact patch (`\"patch\"`, options in "
+        "the sub-table `[ground.patch]` / `[tip.patch]`); docs/friction-laws.md."
+    ),
     "path": (
         "`kind = \"ellipse\"` needs `A`, `B`, `a` (Eq. 27); `\"line\"` needs `p0`, `p1`, "
         "`duration`; `\"circle\"` needs `center`, `radius`, `phi0`, `phi1`, `duration`. Keys of "
@@ -108,6 +113,16 @@ NOTES: dict[str, str] = {
         "simulator ignores this section."
     ),
     "object": "Optional section.",
+    "tip.patch": (
+        "Optional: options of `[tip] law = \"patch\"`, the exact limit surface of the tip's disc "
+        "with the pressure of Eq. 13 (exponent `k`, radius r(N)); docs/friction-laws.md. Only "
+        "with that law."
+    ),
+    "ground.patch": (
+        "Optional: options of `[ground] law = \"patch\"`, the exact limit surface of the "
+        "object's footprint under uniform pressure (closed form; `n_radial` is unused here); "
+        "docs/friction-laws.md. Only with that law."
+    ),
 }
 
 
@@ -190,6 +205,10 @@ def json_schema() -> dict[str, Any]:
             sec["description"] = note
         if sec_req:
             sec["required"] = sec_req
+        if "." in section:  # a sub-table, e.g. [tip.patch] (scenario.SUBTABLES)
+            parent, child = section.split(".", 1)
+            props[parent]["properties"][child] = sec
+            continue
         props[section] = sec
         if section not in OPTIONAL_SECTIONS:
             required.append(section)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import Contact, FrictionLaw
+from .contact import Contact, FrictionLaw, make_law
 from .contact.ellipsoid import EllipsoidLaw
 from .errors import ParameterError, SoftslipWarning
 from .models import model_path
@@ -86,7 +86,7 @@ def slide_and_spin(
     mu: float = 0.1,
     obj: PlanarObject | None = None,
     lam: float | None = None,
-    law: FrictionLaw | None = None,
+    law: FrictionLaw | str | None = None,
     dt: float = 1e-3,
     t_end: float | None = None,
     pose: Sequence[float] = (0.0, 0.0, 0.0),
@@ -100,7 +100,10 @@ def slide_and_spin(
         mu: ground friction coefficient (>= 0).
         obj: the body (default: the paper's box, models/box.urdf).
         lam: limit-surface lambda [m] (default: lambda_g of the box footprint, Eq. 13).
-        law: friction law (default: the ellipsoid).
+        law: friction law (default: the ellipsoid), or a law's name for
+            :func:`softslip.contact.make_law` ("ellipsoid", "patch": the exact limit surface of
+            the object's footprint under uniform pressure, ...), built for the ground with the
+            object's footprint.
         dt: time step [s].
         t_end: duration [s]. Default: run until the body stops, i.e. to the closed-form bound
             :func:`stop_time_bound` (plus 1 % and two steps); a law other than the ellipsoid gets
@@ -136,6 +139,8 @@ def slide_and_spin(
     if twist.shape != (3,) or not np.all(np.isfinite(twist)):
         raise ParameterError(f"twist must be 3 finite numbers (v_x, v_y, omega), got {twist!r}")
     obj = obj if obj is not None else load_object(model_path("box.urdf"))
+    if isinstance(law, str):
+        law = make_law(law, None, "ground", footprint=(obj.a, obj.b))
     contact = Contact(
         "ground", mu=mu, lam=lam if lam is not None else obj.lambda_g, law=law or EllipsoidLaw()
     )

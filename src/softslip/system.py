@@ -196,24 +196,23 @@ class System:
         """Sliding twist q_s' of the tip over the object (Eq. 11) [m/s, m/s, rad/s]."""
         return self.tip_kinematics(terms, v_r, q_o, v_o)[0]
 
-    def _max_dissipation(self, run, split, modes, fbars, k, lam, mu_N):
+    def _max_dissipation(self, run, split, modes, fbars, k, lam, mu, N, law):
         """Incipient-slip wrench that opposes the slip acceleration it produces (max dissipation).
 
         Table 1 puts an incipient contact's wrench on the limit surface along its stationary
-        wrench f_bar. The maximum-dissipation rule takes the wrench f on the ellipsoid
-        ``f^T W^-1 f = (mu N)^2`` (W = diag(1, 1, lambda^2)) whose sliding acceleration
-        ``s'' = a0 + G f`` satisfies Eq. 4's normality, ``f = -W s'' / nu`` with nu > 0: the
-        direction in which the contact then really slides, so the state does not chatter between
-        incipient slip and slippage. a0 and G (the contact's mobility, the other contact held
-        in its hypothesis) are measured from four solves of Eq. 26 with prescribed wrenches; then
-        ``f(nu) = -(G + nu W^-1)^-1 a0`` and nu solves ``f^T W^-1 f = (mu N)^2`` by bisection in
-        log nu. (For a symmetric positive semi-definite G this is the projection of the stationary
-        wrench onto the ellipsoid in the metric of G.) Falls back to f_bar if no root is found.
+        wrench f_bar. The maximum-dissipation rule takes the wrench f on the law's limit surface
+        whose sliding acceleration ``s'' = a0 + G f`` has f as its friction wrench (Eq. 4's
+        normality): the direction in which the contact then really slides, so the state does not
+        chatter between incipient slip and slippage. a0 and G (the contact's mobility, the other
+        contact held in its hypothesis) are measured here from four solves of Eq. 26 with
+        prescribed wrenches; the law solves for f (FrictionLaw.max_dissipation_wrench; the
+        ellipsoid's: a bisection, docs in softslip.contact.base). Falls back to f_bar if the law
+        finds no f.
         """
         f_bar = np.asarray(fbars[k], dtype=float)
+        mu_N = mu * N
         if not mu_N > 0.0:
             return f_bar
-        Winv = np.diag([1.0, 1.0, 1.0 / (lam * lam)])
         scale = np.array([mu_N, mu_N, mu_N * lam])
         trial = list(fbars)
 
@@ -231,34 +230,7 @@ class System:
         G[:, 0] = (probes[0] - a_minus) / (2.0 * scale[0])
         G[:, 1] = (probes[1] - a0) / scale[1]
         G[:, 2] = (probes[2] - a0) / scale[2]
-
-        def f_of(nu):
-            try:
-                return -np.linalg.solve(G + nu * Winv, a0)
-            except np.linalg.LinAlgError:
-                return None
-
-        def phi(nu):
-            f = f_of(nu)
-            return None if f is None else float(f @ Winv @ f) - mu_N * mu_N
-
-        g_scale = max(float(np.abs(G).max()), float(np.abs(a0).max()) / mu_N, 1e-300)
-        lo, hi = math.log(1e-12 * g_scale), math.log(1e12 * g_scale)
-        p_hi = phi(math.exp(hi))
-        if p_hi is None or p_hi > 0.0:
-            return f_bar
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            p = phi(math.exp(mid))
-            if p is None:
-                return f_bar
-            if p > 0.0:
-                lo = mid
-            else:
-                hi = mid
-            if hi - lo < 1e-12:
-                break
-        f = f_of(math.exp(hi))
+        f = law.max_dissipation_wrench(a0, G, mu, N, lam)
         return f_bar if f is None or not np.all(np.isfinite(f)) else f
 
     # ------------------------------------------------------------------ one solve
@@ -294,7 +266,7 @@ class System:
         """
         self.n_solves += 1
         gnd = self.ground
-        law_g = gnd.law
+        law_g = gnd.law.at_pose(q_o)  # the footprint turns with the object
         lam_g = gnd.lam if gnd.lam is not None else float(gnd.lam_of())
         if mu_g is None:
             mu_g = gnd.mu_at(q_o[1])
@@ -444,7 +416,7 @@ class System:
                 if has_tip and modes[0] == STATIONARY:
                     ratios[0] = self.tip.law.load_ratio(Fc[:3], Fc[3], mu_c, lam_c)
                 if modes[1] == STATIONARY:
-                    ratios[1] = self.ground.law.load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
+                    ratios[1] = self.ground.law.at_pose(q_o).load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
                 failing = [k for k, B in ratios.items() if not B < 1.0]
                 if not failing:
                     consistent = True
@@ -453,9 +425,10 @@ class System:
                 modes[k] = INCIPIENT
                 fbars[k] = (Fc if k == 0 else Fg)[:3].copy()
                 if self.incipient_rule == "max-dissipation":
-                    mu_N = (mu_c * Fc[3]) if k == 0 else (mu_g * Fg[3])
                     fbars[k] = self._max_dissipation(
-                        run, split, modes, fbars, k, lam_c if k == 0 else lam_g, mu_N
+                        run, split, modes, fbars, k, lam_c if k == 0 else lam_g,
+                        mu_c if k == 0 else mu_g, (Fc if k == 0 else Fg)[3],
+                        self.tip.law if k == 0 else self.ground.law.at_pose(q_o),
                     )
             reg = reg_any
             # a sliding contact keeps its start twist as the reference of the step (see _continued)
@@ -472,7 +445,7 @@ class System:
             tau = np.zeros(0)
             B_c = math.nan
             Fc = np.zeros(4)
-        B_g = self.ground.law.load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
+        B_g = self.ground.law.at_pose(q_o).load_ratio(Fg[:3], Fg[3], mu_g, lam_g)
         sol = Solution(
             qdd=qdd,
             qsdd=qsdd,

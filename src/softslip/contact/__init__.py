@@ -3,5 +3,19 @@
 from .base import ContactState, FrictionLaw, Table1Row
 from .contact import Contact, FrictionRegion
 from .ellipsoid import EllipsoidLaw
+from .patch import PatchLaw, PatchSpec
+from .registry import law_names, make_law, register_law
 
-__all__ = ["Contact", "ContactState", "EllipsoidLaw", "FrictionLaw", "FrictionRegion", "Table1Row"]
+__all__ = [
+    "Contact",
+    "ContactState",
+    "EllipsoidLaw",
+    "FrictionLaw",
+    "FrictionRegion",
+    "PatchLaw",
+    "PatchSpec",
+    "Table1Row",
+    "law_names",
+    "make_law",
+    "register_law",
+]

@@ -8,6 +8,7 @@ assembly (softslip.system) writes these rows and never looks inside the law, so 
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from enum import IntEnum
@@ -39,7 +40,73 @@ class Table1Row:
 
 
 class FrictionLaw(ABC):
-    """A planar friction law on a limit surface of shape ``lam`` [m] (Eq. 3)."""
+    """A planar friction law on a limit surface of shape ``lam`` [m] (Eq. 3).
+
+    Besides the five Table-1 methods a law may override (defaults in this class):
+
+    * :meth:`at_pose`: the law as seen at the object's pose (a patch fixed to the object turns
+      with it); default: the law itself.
+    * :meth:`max_dissipation_wrench`: the incipient-slip wrench of the maximum-dissipation rule
+      (softslip.system measures the contact's a0 and G, the law solves for f); default: the
+      ellipsoid of Eq. 1.
+    """
+
+    def at_pose(self, q: np.ndarray) -> FrictionLaw:
+        """The law for a contact patch fixed to an object at pose q = (x, y, theta) [m, m, rad].
+
+        The system calls it for the ground contact (the object's footprint) before every use.
+        Default: ``self`` (a law whose limit surface does not turn with the object).
+        """
+        return self
+
+    def max_dissipation_wrench(
+        self, a0: np.ndarray, G: np.ndarray, mu: float, N: float, lam: float
+    ) -> np.ndarray | None:
+        """Incipient-slip wrench f [N, N, N m] on the limit surface that opposes the slip
+        acceleration it produces: ``s'' = a0 + G f`` and f is the law's wrench of the sliding
+        twist s'' (maximum dissipation, Eq. 4's normality). None if there is no such f (the
+        system then keeps the stationary wrench's direction, Table 1).
+
+        a0 (3,) is the contact's sliding acceleration at zero friction wrench, G (3, 3) its
+        mobility (softslip.system measures both). This default is the ellipsoid of Eq. 1,
+        ``f^T W^-1 f = (mu N)^2`` with W = diag(1, 1, lambda^2): ``f(nu) = -(G + nu W^-1)^-1 a0``
+        and nu solves ``f^T W^-1 f = (mu N)^2`` by bisection in log nu. (For a symmetric positive
+        semi-definite G this is the projection of the stationary wrench onto the ellipsoid in the
+        metric of G.)
+        """
+        mu_N = mu * N
+        if not mu_N > 0.0:
+            return None
+        Winv = np.diag([1.0, 1.0, 1.0 / (lam * lam)])
+
+        def f_of(nu):
+            try:
+                return -np.linalg.solve(G + nu * Winv, a0)
+            except np.linalg.LinAlgError:
+                return None
+
+        def phi(nu):
+            f = f_of(nu)
+            return None if f is None else float(f @ Winv @ f) - mu_N * mu_N
+
+        g_scale = max(float(np.abs(G).max()), float(np.abs(a0).max()) / mu_N, 1e-300)
+        lo, hi = math.log(1e-12 * g_scale), math.log(1e12 * g_scale)
+        p_hi = phi(math.exp(hi))
+        if p_hi is None or p_hi > 0.0:
+            return None
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            p = phi(math.exp(mid))
+            if p is None:
+                return None
+            if p > 0.0:
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo < 1e-12:
+                break
+        f = f_of(math.exp(hi))
+        return None if f is None or not np.all(np.isfinite(f)) else f
 
     @abstractmethod
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
