@@ -237,8 +237,9 @@ class _Disc(_Shape):
             return np.zeros(2), Irho
         dr = rho - c
         # K from 1 - m = ((rho - c) / (rho + c))^2, exact near the ring through the ICR
-        Km = ellipkm1((dr / s) ** 2)
-        ring_e = 2.0 * (np.where(dr == 0.0, 0.0, dr * Km) - s * Em) / c
+        with np.errstate(invalid="ignore"):  # dr = 0: K = inf, and (rho - c) K -> 0
+            Km = ellipkm1((dr / s) ** 2)
+            ring_e = 2.0 * (np.where(dr == 0.0, 0.0, dr * Km) - s * Em) / c
         Ie_par = float(wts @ (rho * ring_e))
         return Ie_par * np.asarray(P) / cR, Irho
 
