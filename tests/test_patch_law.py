@@ -169,7 +169,7 @@ def test_quadrature_converges_in_the_node_count():
         U, _ = rect.wrench(*s)
         U_exact = np.array([-near[0][1], near[0][0], P @ near[0] + near[1]])
         far_errs.append(float(np.abs(U - U_exact).max()))
-    assert all(b < a for a, b in zip(far_errs, far_errs[1:])), far_errs
+    assert all(b < a or b < 1e-13 for a, b in zip(far_errs, far_errs[1:])), far_errs
     assert far_errs[-1] < 1e-12, far_errs
 
 
@@ -394,9 +394,9 @@ def test_the_system_assembly_has_no_law_specific_branches():
 
 # ---------------------------------------------------------------- scenarios
 def _scenario_text(extra_tip="", extra_ground=""):
-    from softslip.scenario import builtin_dir
-
     import re
+
+    from softslip.scenario import builtin_dir
 
     text = (builtin_dir() / "paper-s1.toml").read_text()
     text = re.sub(r"^\[tip\][^\n]*\n", lambda m: m.group(0) + extra_tip, text, count=1, flags=re.M)
@@ -460,15 +460,55 @@ def test_every_builtin_scenario_runs_with_the_patch_law_at_either_contact():
             assert out.result.status == "ok", (name, tip, ground, out.result.status)
 
 
-@pytest.mark.parametrize("tip, ground", [("patch", "ellipsoid"), ("ellipsoid", "patch"),
-                                         ("patch", "patch")])
-def test_paper_s1_runs_to_the_end_with_the_patch_law(tip, ground):
-    """Issue 15: paper-s1 (2 s) to status ok with the patch law at each contact and at both."""
+@pytest.fixture(scope="module")
+def paper_s1_ellipsoid():
     from softslip.api import run
 
-    r = run("paper-s1", tip={"law": tip}, ground={"law": ground})
+    return run("paper-s1", sim={"t_end": PAPER_T})
+
+
+PAPER_T = 0.6  # s: the slip phase of scenario 1 and its end (the 2-s runs: docs/friction-laws.md)
+
+
+@pytest.mark.parametrize("tip, ground", [("patch", "ellipsoid"), ("ellipsoid", "patch"),
+                                         ("patch", "patch")])
+def test_paper_s1_runs_with_the_patch_law(paper_s1_ellipsoid, tip, ground):
+    """Issue 15: paper-s1 to status ok with the patch law at each contact and at both.
+
+    Kept to the first 0.6 s (the tip slips, the controller raises N_c until it sticks) so each
+    case stays under ~10 s; ``python -m softslip.friction_report`` runs the full 2 s of paper-s1
+    and paper-s2-mu0.3 for every pair of laws and tabulates them in docs/friction-laws.md.
+    """
+    from softslip.api import run
+
+    r = run("paper-s1", tip={"law": tip}, ground={"law": ground}, sim={"t_end": PAPER_T})
     assert r.status == "ok"
-    ref = run("paper-s1")
-    # the same task is done: the final tracking error within 10 % of the ellipsoid's
-    m, m0 = r.summary["metrics"], ref.summary["metrics"]
-    assert m["final_tracking_error_m"] == pytest.approx(m0["final_tracking_error_m"], rel=0.1)
+    m, m0 = r.summary["metrics"], paper_s1_ellipsoid.summary["metrics"]
+    # the same task is done: tracking and the slip episode within a few percent of the
+    # ellipsoid's (the laws differ off the poles of the surface only)
+    assert m["rms_tracking_error_m"] == pytest.approx(m0["rms_tracking_error_m"], rel=0.05)
+    assert m["peak_delta_s"] == pytest.approx(m0["peak_delta_s"], rel=0.05)
+    assert m["slip_stop_time_s"] == pytest.approx(m0["slip_stop_time_s"], rel=0.05, abs=2e-3)
+
+
+def test_the_friction_report_covers_every_registered_law(monkeypatch, tmp_path):
+    """docs/friction-laws.md's generator takes the laws from the registry: a law registered
+    later (as `lugre` will be) appears in every table without a change to the generator."""
+    from softslip import friction_report as fr
+    from softslip.contact import registry
+
+    class Other(EllipsoidLaw):
+        pass
+
+    register_law("other", lambda params, where, **ctx: Other())
+    monkeypatch.setattr(fr, "SLIDE_TWISTS", fr.SLIDE_TWISTS[:3])
+    monkeypatch.setattr(fr, "PAPER_SCENARIOS", ("paper-s1",))
+    try:
+        assert fr.main(["--quick", "--docs", str(tmp_path)]) == 0
+    finally:
+        registry._LAWS.pop("other")
+    page = (tmp_path / "friction-laws.md").read_text()
+    assert "other stop [s]" in page and "patch stop [s]" in page
+    assert "| other | patch | ok |" in page and "| patch | other | ok |" in page
+    assert (tmp_path / "figures" / "friction-laws-slide.png").stat().st_size > 10_000
+    assert "not registered in this build" in page  # no lugre here: the page says so

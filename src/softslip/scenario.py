@@ -137,6 +137,18 @@ _regions.json_schema = {
 LAWS = ("ellipsoid", "patch")
 _LAW_VALID = "'ellipsoid' or 'patch' (friction law, docs/friction-laws.md)"
 
+
+def _law(v):
+    """A friction law's name: a built-in one, or one registered with contact.register_law."""
+    if v in LAWS:
+        return True
+    from .contact.registry import law_names  # imported where used (start-up time)
+
+    return isinstance(v, str) and v in law_names()
+
+
+_law.json_schema = {"enum": list(LAWS)}
+
 # section -> key -> (check, description of the valid values, default or REQUIRED)
 REQUIRED = object()
 SCHEMA: dict[str, dict[str, tuple]] = {
@@ -170,7 +182,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "C_eq": (_nonneg, _NONNEG + " [N s/m]", REQUIRED),
         "mu": (_nonneg, _NONNEG + " (tip/object friction coefficient mu_c)", REQUIRED),
         "N_max": (_pos, _POS + " [N] (tip force limit; the run stops beyond it)", 50.0),
-        "law": (_one_of(*LAWS), _LAW_VALID, "ellipsoid"),
+        "law": (_law, _LAW_VALID, "ellipsoid"),
     },
     "object": {
         "urdf": (_str, "a URDF path of a planar object (joints x, y, theta)", "models/box.urdf"),
@@ -178,7 +190,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     "ground": {
         "mu": (_nonneg, _NONNEG + " (object/ground friction coefficient mu_g)", REQUIRED),
         "regions": (_regions, "a list of tables {y_min, y_max, mu} (Eq. 28)", []),
-        "law": (_one_of(*LAWS), _LAW_VALID, "ellipsoid"),
+        "law": (_law, _LAW_VALID, "ellipsoid"),
     },
     "controller": {
         "N_ini": (_pos, _POS + " [N]", REQUIRED),

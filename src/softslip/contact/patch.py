@@ -328,6 +328,8 @@ class PatchLaw(FrictionLaw):
     # --- frames and scaling ------------------------------------------------------------
     def _U(self, y: np.ndarray) -> tuple[np.ndarray, float]:
         """(U, h) for a scaled twist y = (v_x, v_y, lam omega) in the world frame."""
+        if self.theta == 0.0:
+            return self.shape.wrench(float(y[0]), float(y[1]), float(y[2]))
         c, s = self._c, self._s
         vx, vy = c * y[0] + s * y[1], -s * y[0] + c * y[1]
         U, h = self.shape.wrench(vx, vy, float(y[2]))
@@ -349,28 +351,40 @@ class PatchLaw(FrictionLaw):
         if not (y[0] or y[1] or y[2]):
             raise ParameterError("the slippage law needs a non-zero sliding twist (Eq. 5)")
         U = self._U(y)[0]
+        J = getattr(self.shape, "warm_J", None)
         self._remember(-y)  # the friction wrench -U is the surface point with normal -y
+        if J is not None:  # dU/dy is even in y (U is odd, degree 0): keep it
+            self.shape.warm_J = J
         return np.array([-U[0], -U[1], -lam * U[2]])
 
-    def _remember(self, y: np.ndarray) -> None:
-        """Keep a scaled twist (body frame) as the next gauge solve's warm start."""
+    def _T(self) -> np.ndarray:
         c, s = self._c, self._s
-        self.shape.warm = np.array([c * y[0] + s * y[1], -s * y[0] + c * y[1], y[2]])
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
-    def _recall(self) -> np.ndarray | None:
+    def _remember(self, y: np.ndarray, J: np.ndarray | None = None) -> None:
+        """Keep a scaled twist (and dU/dy there), body frame, as the next gauge's warm start."""
+        T = self._T()
+        self.shape.warm = T.T @ y
+        self.shape.warm_J = None if J is None else T.T @ J @ T
+
+    def _recall(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         yb = getattr(self.shape, "warm", None)
         if yb is None:
-            return None
-        c, s = self._c, self._s
-        return np.array([c * yb[0] - s * yb[1], s * yb[0] + c * yb[1], yb[2]])
+            return None, None
+        T = self._T()
+        Jb = getattr(self.shape, "warm_J", None)
+        return T @ yb, (None if Jb is None else T @ Jb @ T.T)
 
     def gauge(self, w: np.ndarray) -> tuple[float, np.ndarray]:
         """(g, y): the gauge of a scaled wrench w (per mu N, m / lam) and the normal there.
 
-        g = 1 / min {h(y) : w . y = 1} (module docstring): Newton's method on the plane, from the
-        better (smaller h) of the ellipsoid's normal w / |w|^2 and the law's last twist (its last
-        slippage twist or gauge solution, rescaled onto the plane), to |grad| <= 1e-12 |U|.
-        Since h is stationary at the minimum, the start changes 1 / h only at rounding level.
+        g = 1 / min {h(y) : w . y = 1} (module docstring): Newton's method on the plane with a
+        backtracking line search on h (convex), from the law's last twist (its last slippage
+        twist or gauge solution, rescaled onto the plane) or else the ellipsoid's normal
+        w / |w|^2, to |grad| <= 1e-12 |U|. The Hessian dU/dy (central differences) is reused
+        from the last solve while the gradient falls fast enough (by 4x per step), recomputed
+        otherwise. Since h is stationary at the minimum, the start changes 1 / h only at
+        rounding level.
         """
         w = np.asarray(w, dtype=float)
         ww = float(w @ w)
@@ -380,26 +394,30 @@ class PatchLaw(FrictionLaw):
         # orthonormal basis of the plane w . y = 0
         Q = np.linalg.svd(w.reshape(1, 3))[2][1:].T
         z = np.zeros(2)
-        U, h = self._U(y0)
-        yw = self._recall()
-        if yw is not None and float(w @ yw) > 0.0:
-            zw = Q.T @ (yw / float(w @ yw) - y0)
-            Uw, hw = self._U(y0 + Q @ zw)
-            if hw < h:
-                z, U, h = zw, Uw, hw
-        for _ in range(40):
+        yw, J = self._recall()
+        if yw is not None and float(w @ yw) > 0.0:  # the warm start: often already the answer
+            z = Q.T @ (yw / float(w @ yw) - y0)
+        else:
+            J = None
+        U, h = self._U(y0 + Q @ z)
+        g_old = math.inf
+        for _ in range(60):
             y = y0 + Q @ z
             grad = Q.T @ U
-            if float(np.linalg.norm(grad)) <= 1e-12 * float(np.linalg.norm(U)):
+            gn = float(np.linalg.norm(grad))
+            if gn <= 1e-12 * float(np.linalg.norm(U)):
                 break
-            H = Q.T @ self._dU(y) @ Q
+            if J is None or gn > 0.25 * g_old:
+                J = self._dU(y)
+            g_old = gn
+            H = Q.T @ J @ Q
             H = 0.5 * (H + H.T)
             try:
                 step = -np.linalg.solve(H, grad)
                 if not float(grad @ step) < 0.0:
                     raise np.linalg.LinAlgError
             except np.linalg.LinAlgError:
-                step = -grad * (float(np.linalg.norm(y)) / max(float(np.linalg.norm(grad)), 1e-300))
+                step = -grad * (float(np.linalg.norm(y)) / max(gn, 1e-300))
             t = 1.0
             for _ in range(40):
                 Un, hn = self._U(y0 + Q @ (z + t * step))
@@ -413,7 +431,7 @@ class PatchLaw(FrictionLaw):
             if t * float(np.linalg.norm(step)) <= 1e-15 * float(np.linalg.norm(y0 + Q @ z)):
                 break
         y = y0 + Q @ z
-        self._remember(y)
+        self._remember(y, J)
         return 1.0 / h, y
 
     # --- Table 1 -------------------------------------------------------------------------
