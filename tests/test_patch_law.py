@@ -285,15 +285,28 @@ def test_invariants_at_every_step_of_random_slides(box, box_with_inertia):
         assert np.all(np.diff(a["energy"][:, 2]) <= 1e-15)  # friction work never rises
 
 
-def test_invariants_at_every_step_with_a_finger(box):
-    """paper-s1 (short) with the patch law at both contacts: B = 1 in slippage, B < 1 stuck,
-    contact power F . s <= 0 at the tip and at the ground."""
+def test_invariants_at_every_step_with_a_finger(monkeypatch):
+    """paper-s1 (short) with the patch law at both contacts and the maximum-dissipation rule:
+    B = 1 in slippage, B < 1 stuck, contact power F . s <= 0 at the tip and at the ground; the
+    law's own max-dissipation solve runs and always finds its wrench, on the surface."""
     from softslip.api import resolve
     from softslip.runner import run_scenario
 
+    found = []
+    solve = PatchLaw.max_dissipation_wrench
+
+    def spy(self, a0, Gm, mu, N, lam):
+        f = solve(self, a0, Gm, mu, N, lam)
+        found.append(None if f is None else PatchLaw(self.spec, self.theta).load_ratio(
+            f, N, mu, lam))
+        return f
+
+    monkeypatch.setattr(PatchLaw, "max_dissipation_wrench", spy)
     out = run_scenario(resolve("paper-s1", tip={"law": "patch"}, ground={"law": "patch"},
-                               sim={"t_end": 0.25}))
+                               sim={"t_end": 0.4, "incipient_rule": "max-dissipation"}))
     assert out.result.status == "ok"
+    assert found and None not in found
+    np.testing.assert_allclose(found, 1.0, rtol=0, atol=1e-9)
     a = out.result.arrays
     for side, s_key in (("c", "s_c"), ("g", "v_o")):
         state, Bv = np.asarray(a[f"state_{side}"]), np.asarray(a[f"B_{side}"])

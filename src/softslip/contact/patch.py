@@ -462,7 +462,14 @@ class PatchLaw(FrictionLaw):
         return (mu * N) * self.unit_wrench(s_dot, lam)
 
     def max_dissipation_wrench(self, a0, G, mu, N, lam):
-        """The wrench f on the patch's limit surface with f = -mu N grad h(a0 + G f) (Newton)."""
+        """The wrench f on the patch's limit surface with f = -mu N grad h(a0 + G f).
+
+        Newton's method on the scaled slip acceleration y = D s'' (D = diag(1, 1, lam)),
+        ``y - D a0 + mu N D G D U(y) = 0``, from the ellipsoid's answer, with a backtracking line
+        search on the residual. When the wrench that holds the contact, -G^-1 a0, is on the
+        surface already (B <= 1 + 1e-8: a located stick-to-slip event, s'' = 0 to rounding) it
+        is the answer. None if Newton fails (the system keeps the stationary wrench's direction).
+        """
         mu_N = mu * N
         if not mu_N > 0.0:
             return None
@@ -476,6 +483,16 @@ class PatchLaw(FrictionLaw):
             U = self._U(y)[0]
             return y - a + Gs @ U, U
 
+        # the wrench that holds the contact (s'' = 0) on the surface already: a located
+        # stick-to-slip event; the slip acceleration is 0 to rounding and the answer is it
+        try:
+            f_hold = -np.linalg.solve(np.asarray(G, dtype=float), np.asarray(a0, dtype=float))
+        except np.linalg.LinAlgError:
+            f_hold = None
+        if f_hold is not None and np.any(f_hold):
+            B = self.load_ratio(f_hold, N, mu, lam)
+            if B <= 1.0 + 1e-8:
+                return f_hold / math.sqrt(B)
         f_e = FrictionLaw.max_dissipation_wrench(self, a0, G, mu, N, lam)
         y = a.copy() if f_e is None else D * (np.asarray(a0) + np.asarray(G) @ f_e)
         if not np.any(y):
