@@ -525,3 +525,17 @@ def test_the_friction_report_covers_every_registered_law(monkeypatch, tmp_path):
     assert "| other | patch | ok |" in page and "| patch | other | ok |" in page
     assert (tmp_path / "figures" / "friction-laws-slide.png").stat().st_size > 10_000
     assert "not registered in this build" in page  # no lugre here: the page says so
+
+
+def test_set_reaches_a_law_sub_table():
+    """--set tip.patch.n_radial=24 (Scenario.with_overrides) and api overrides by sub-table."""
+    from softslip.api import resolve
+    from softslip.errors import ScenarioError
+    from softslip.scenario import load_scenario
+
+    sc = load_scenario("paper-s1").with_overrides({"tip.law": "patch", "tip.patch.n_radial": 24})
+    assert sc.params["tip"]["law"] == "patch" and sc.params["tip"]["patch"]["n_radial"] == 24
+    sc = resolve("paper-s1", ground={"law": "patch"}, **{"ground.patch": {"n_far": 8}})
+    assert sc.params["ground"]["patch"] == {"n_radial": 48, "n_far": 8, "far": 4.0}
+    with pytest.raises(ScenarioError, match=r"\[tip.patch\] n_far = 1 is invalid"):
+        load_scenario("paper-s1").with_overrides({"tip.law": "patch", "tip.patch.n_far": 1})

@@ -45,7 +45,7 @@ PAPER_METRICS = [
     ("final_tracking_error_m", "final err [mm]", 1e3),
     ("rms_tracking_error_m", "rms err [mm]", 1e3),
     ("max_path_deviation_m", "max dev [mm]", 1e3),
-    ("peak_delta_s", "peak δ_s [mm]", 1e3),
+    ("peak_delta_s", "peak δ_s [mm/s]", 1e3),
     ("slip_stop_time_s", "slip stop [s]", 1.0),
     ("peak_N_c", "peak N_c [N]", 1.0),
     ("peak_abs_M_c", "peak |M_c| [N mm]", 1e3),
@@ -253,9 +253,9 @@ def paper_figure(pr: dict[str, Any], laws: list[str]) -> bytes:
                 lab = f"tip {tip} / ground {ground}"
                 axes[0, j].plot(r["t"], 1e3 * r["delta_s"], lw=0.9, label=lab)
                 axes[1, j].plot(r["t"], 1e3 * r["err"], lw=0.9, label=lab)
-        axes[0, j].set_title(f"{name}: slip δ_s", fontsize=9)
+        axes[0, j].set_title(f"{name}: sliding speed δ_s at the tip", fontsize=9)
         axes[1, j].set_title(f"{name}: tracking error |X_des - X_o|", fontsize=9)
-        axes[0, j].set_ylabel("δ_s [mm]")
+        axes[0, j].set_ylabel("δ_s [mm/s]")
         axes[1, j].set_ylabel("error [mm]")
         axes[1, j].set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=7)

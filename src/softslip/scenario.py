@@ -362,6 +362,10 @@ class Scenario:
                     f"{self.source}: --set {key}: unknown section {section!r}; sections: "
                     f"{sorted(s for s in SCHEMA if s)}"
                 )
+            if section in SUBTABLES:  # tip.patch.n_radial -> raw["tip"]["patch"]["n_radial"]
+                parent, child = section.split(".", 1)
+                raw.setdefault(parent, {}).setdefault(child, {})[field] = value
+                continue
             raw.setdefault(section, {})[field] = value
         raw = {k: v for k, v in raw.items() if v is not None}
         return validate(strip_none(raw), self.source)
