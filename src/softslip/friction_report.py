@@ -134,7 +134,8 @@ def slides(laws: list[str], quick: bool = False) -> dict[str, Any]:
 
     obj = load_object(model_path("box.urdf"))
     dt = 5e-3 if quick else 1e-3
-    out: dict[str, Any] = {"obj": obj, "dt": dt, "runs": {}, "ref": {}, "notes": {}}
+    box = {k: float(getattr(obj, k)) for k in ("a", "b", "mass", "I_o", "lambda_g")}
+    out: dict[str, Any] = {"obj": box, "dt": dt, "runs": {}, "ref": {}, "notes": {}}
     for label, twist in SLIDE_TWISTS:
         out["ref"][label] = brute_force_slide(twist, obj, nx=40 if quick else 200,
                                               ny=30 if quick else 150)
@@ -295,12 +296,71 @@ def _pole_curvature_lines(frac_near: float | None = None) -> list[str]:
         "",
         "So for a patch that slides with a little spin the ellipsoid's moment is too large by "
         "the factor in the last column."
-        + ("" if frac_near is None else
+        + ("" if frac_near is None or frac_near > 0.05 else
            f" In the paper scenarios the tip's rotation centre lies within 4 r of the disc in at "
            f"most {100 * frac_near:.1f} % of the slipping samples (table above): the tip slips "
-           "nearly in translation, and the lower peak tip moment |M_c| of the patch law there "
-           "is this effect."),
+           "nearly in translation, and the change of the peak tip moment |M_c| there is this "
+           "effect."),
     ]
+
+
+_TRACKING = ("final_tracking_error_m", "rms_tracking_error_m", "max_path_deviation_m",
+             "object_path_length_m")
+_CONTACT = ("peak_delta_s", "slip_stop_time_s", "peak_N_c", "peak_abs_M_c")
+
+
+def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
+    """The paper scenarios' verdict, written from the measured numbers."""
+    heads = {k: h for k, h, _ in PAPER_METRICS}
+
+    def worst(keys):
+        best = (0.0, heads[keys[0]], "no change")
+        for (name, tip, ground), r in pr.items():
+            base = pr.get((name, "ellipsoid", "ellipsoid"), {}).get("metrics")
+            if not base or "metrics" not in r:
+                continue
+            for k in keys:
+                v, v0 = r["metrics"].get(k, math.nan), base.get(k, math.nan)
+                if math.isfinite(v) and math.isfinite(v0) and v0 != 0.0:
+                    rel = v / v0 - 1.0
+                    if abs(rel) > abs(best[0]):
+                        best = (rel, heads[k], f"{name}, tip {tip} / ground {ground}")
+        return best
+
+    t_rel, t_head, t_where = worst(_TRACKING)
+    per = {k: worst((k,)) for k in _CONTACT}
+    inside = [r["frac_icr_inside"] for r in pr.values() if "frac_icr_inside" in r]
+    walls = {}
+    for (_name, tip, ground), r in pr.items():
+        if "wall" in r and "metrics" in r:
+            walls.setdefault((tip, ground), []).append(r["wall"])
+    base_wall = sum(walls.get(("ellipsoid", "ellipsoid"), [math.nan]))
+    cost = ", ".join(f"tip {t} / ground {g}: {sum(w) / base_wall:.1f}x"
+                     for (t, g), w in sorted(walls.items()) if (t, g) != ("ellipsoid",
+                                                                          "ellipsoid"))
+    contact = "; ".join(f"{per[k][1]} {100 * per[k][0]:+.1f} % ({per[k][2]})" for k in _CONTACT)
+    lines = [
+        f"* **The paper's closed-loop scenarios: the tracking results do not depend on the law.** "
+        f"The controller closes the loop on the measured wrench, and the tracking metrics (final "
+        f"and rms error, path deviation, object path) change by at most {100 * abs(t_rel):.2f} % "
+        f"({t_head}, {t_where}) between any two laws.",
+        f"* **The contact quantities do.** Largest changes against ellipsoid/ellipsoid: "
+        f"{contact}."
+        + (f" The tip's rotation centre lies inside the contact disc in "
+           f"{100 * min(inside):.0f}-{100 * max(inside):.0f} % of the slipping samples: the tip "
+           "spins about a point under itself, where neither pole of the surface applies and the "
+           "ellipsoid and the exact disc surface differ."
+           if inside and max(inside) >= 0.05 else "")
+        + " For the tip's friction moment and force "
+        "history, and for any patch that spins while it slides (pushing, in-hand rotation, the "
+        "open-loop slide above), use the `patch` law; for the paper's tracking results the "
+        "ellipsoid is good enough.",
+        f"* **Cost** (wall time of the 2-s runs against ellipsoid/ellipsoid, summed over the two "
+        f"scenarios, measured in one run of this generator on a shared machine: ratios only): "
+        f"{cost}. The disc's gauge (the stationary test) is solved at every step while the tip "
+        "sticks.",
+    ]
+    return lines
 
 
 def render(conv, sl, pr, laws: list[str], quick: bool, wall: float) -> str:
@@ -379,8 +439,8 @@ def render(conv, sl, pr, laws: list[str], quick: bool, wall: float) -> str:
     L += [
         "## The box sliding and spinning",
         "",
-        f"The paper's box (a × b = {obj.a:g} × {obj.b:g} m, m = {obj.mass:g} kg, "
-        f"I = {obj.I_o:.4g} kg m², λ_g = {obj.lambda_g:.5f} m) on the ground with μ = {MU}, "
+        f"The paper's box (a × b = {obj['a']:g} × {obj['b']:g} m, m = {obj['mass']:g} kg, "
+        f"I = {obj['I_o']:.4g} kg m², λ_g = {obj['lambda_g']:.5f} m) on the ground with μ = {MU}, "
         f"`slide_and_spin(twist, law=...)`, dt = {sl['dt']:g} s. Reference: the Coulomb sum "
         "over a 200 × 150 grid of the footprint, integrated with scipy's solve_ivp (RK45, "
         "rtol 1e-9), written independently of softslip.",
@@ -512,17 +572,7 @@ def render(conv, sl, pr, laws: list[str], quick: bool, wall: float) -> str:
                              "ICR inside the disc", "ICR within 4 r"), rows)]
         near = [r["frac_icr_near"] for r in pr.values() if "frac_icr_near" in r]
         L += ["", *_pole_curvature_lines(max(near) if near else None)]
-        L += [
-            "",
-            "* **The paper's closed-loop scenarios.** The controller closes the loop on the "
-            "measured wrench, so the tracking and slip metrics move little with the law (table "
-            "above); what changes is the tip's friction moment M_c and the force history while "
-            "the tip slips with its rotation centre on or near the disc, where the disc's exact "
-            "surface and the ellipsoid differ most. Use the `patch` law where a patch spins while "
-            "it slides (pushing, in-hand rotation, the open-loop slide above) or where the "
-            "moment itself matters; the ellipsoid is good enough for the paper's tracking "
-            "results.",
-        ]
+        L += ["", *_paper_verdict(pr, laws)]
     L += [
         "",
         f"Generated in {wall:.0f} s. Reproduce: `python -m softslip.friction_report` "
@@ -541,18 +591,34 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--docs", type=Path, default=None, help="docs folder (default: the checkout's)")
     p.add_argument("--quick", action="store_true", help="short runs, coarse grids (a smoke test)")
     p.add_argument("--laws", default=None, help="comma-separated laws (default: all registered)")
+    p.add_argument("--save-data", type=Path, default=None,
+                   help="also pickle the measurements here (to re-render with --from-data)")
+    p.add_argument("--from-data", type=Path, default=None,
+                   help="render from measurements saved with --save-data (runs nothing)")
     args = p.parse_args(argv)
     if args.docs is None:
         from .provenance import checkout_root
 
         root = checkout_root()
         args.docs = (root / "docs") if root is not None else Path("docs")
-    laws = args.laws.split(",") if args.laws else law_names()
-    start = time.perf_counter()
-    conv = convergence(args.quick)
-    sl = slides(laws, args.quick)
-    pr = paper_runs(laws, args.quick)
-    page = render(conv, sl, pr, laws, args.quick, time.perf_counter() - start)
+    import pickle
+
+    if args.from_data is not None:
+        data = pickle.loads(args.from_data.read_bytes())
+        laws, conv, sl, pr, elapsed = (data[k] for k in ("laws", "conv", "sl", "pr", "wall"))
+        args.quick = data["quick"]
+    else:
+        laws = args.laws.split(",") if args.laws else law_names()
+        start = time.perf_counter()
+        conv = convergence(args.quick)
+        sl = slides(laws, args.quick)
+        pr = paper_runs(laws, args.quick)
+        elapsed = time.perf_counter() - start
+        if args.save_data is not None:
+            atomic_write_bytes(args.save_data, pickle.dumps(
+                {"laws": laws, "conv": conv, "sl": sl, "pr": pr, "wall": elapsed,
+                 "quick": args.quick}))
+    page = render(conv, sl, pr, laws, args.quick, elapsed)
     (args.docs / "figures").mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(args.docs / "figures" / "friction-laws-slide.png", slide_figure(sl, laws))
     atomic_write_bytes(args.docs / "figures" / "friction-laws-paper.png", paper_figure(pr, laws))
