@@ -340,7 +340,7 @@ def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
                                                                           "ellipsoid"))
     contact = "; ".join(f"{per[k][1]} {100 * per[k][0]:+.1f} % ({per[k][2]})" for k in _CONTACT)
     lines = [
-        f"* **The paper's closed-loop scenarios: the tracking results do not depend on the law.** "
+        f"* **The paper's closed-loop scenarios: the tracking results depend little on the law.** "
         f"The controller closes the loop on the measured wrench, and the tracking metrics (final "
         f"and rms error, path deviation, object path) change by at most {100 * abs(t_rel):.2f} % "
         f"({t_head}, {t_where}) between any two laws.",
