@@ -34,6 +34,8 @@ _LAZY = {
     "EllipsoidLaw": ".contact",
     "FrictionLaw": ".contact",
     "FrictionRegion": ".contact",
+    "PatchLaw": ".contact",
+    "make_law": ".contact",
     "lambda_c": ".limit_surface",
     "lambda_c_ratio": ".limit_surface",
     "lambda_g": ".limit_surface",
@@ -55,7 +57,15 @@ _LAZY = {
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
     from .api import run
-    from .contact import Contact, ContactState, EllipsoidLaw, FrictionLaw, FrictionRegion
+    from .contact import (
+        Contact,
+        ContactState,
+        EllipsoidLaw,
+        FrictionLaw,
+        FrictionRegion,
+        PatchLaw,
+        make_law,
+    )
     from .limit_surface import lambda_c, lambda_c_ratio, lambda_g
     from .planar_object import B_c_matrix, B_matrix, PlanarObject, load_object
     from .result import Result, load_run
@@ -94,6 +104,7 @@ __all__ = [
     "ModelError",
     "OutputError",
     "ParameterError",
+    "PatchLaw",
     "PlanarObject",
     "Result",
     "ResultError",
@@ -112,5 +123,6 @@ __all__ = [
     "load_finger",
     "load_object",
     "load_run",
+    "make_law",
     "run",
 ]
