@@ -345,6 +345,20 @@ class PatchLaw(FrictionLaw):
             J[:, j] = (self._U(y + e)[0] - self._U(y - e)[0]) / (2.0 * eps)
         return J
 
+    def _dU_plane(self, y: np.ndarray, Q: np.ndarray) -> np.ndarray:
+        """dU/dy (3 x 3) from central differences along the two columns of Q only.
+
+        U is homogeneous of degree 0, so dU/dy y = 0; with [Q, y] a basis (y is off the plane
+        Q spans) the full derivative is [dU Q, 0] [Q, y]^-1: four evaluations instead of six.
+        """
+        eps = 1e-6 * float(np.linalg.norm(y))
+        JQ = np.empty((3, 2))
+        for j in range(2):
+            e = eps * Q[:, j]
+            JQ[:, j] = (self._U(y + e)[0] - self._U(y - e)[0]) / (2.0 * eps)
+        basis = np.column_stack([Q, y])
+        return np.column_stack([JQ, np.zeros(3)]) @ np.linalg.inv(basis)
+
     def unit_wrench(self, s_dot: np.ndarray, lam: float) -> np.ndarray:
         """Friction wrench per unit mu N of the sliding twist s_dot: [f_x, f_y, m_z / 1] [-, -, m]."""
         y = np.array([s_dot[0], s_dot[1], lam * s_dot[2]], dtype=float)
@@ -408,7 +422,7 @@ class PatchLaw(FrictionLaw):
             if gn <= 1e-12 * float(np.linalg.norm(U)):
                 break
             if J is None or gn > 0.25 * g_old:
-                J = self._dU(y)
+                J = self._dU_plane(y, Q)
             g_old = gn
             H = Q.T @ J @ Q
             H = 0.5 * (H + H.T)
