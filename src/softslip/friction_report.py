@@ -309,6 +309,47 @@ _TRACKING = ("final_tracking_error_m", "rms_tracking_error_m", "max_path_deviati
 _CONTACT = ("peak_delta_s", "slip_stop_time_s", "peak_N_c", "peak_abs_M_c")
 
 
+def law_costs(laws: list[str], n: int = 200, repeats: int = 5) -> str:
+    """Side-by-side cost of one Table-1 evaluation (slippage row + load ratio) per law and patch."""
+    from .contact import make_law
+    from .limit_surface import lambda_c_ratio, lambda_g
+
+    rng = np.random.default_rng(0)
+    cases = {"tip": ({"k": 3.0}, lambda_c_ratio(3.0) * 0.005),
+             "ground": ({"footprint": (0.2, 0.15)}, lambda_g(0.2, 0.15))}
+    times: dict[tuple[str, str], list[float]] = {}
+    work = {}
+    for where, (_ctx, lam) in cases.items():
+        tw = rng.normal(size=(n, 3)) * np.array([1.0, 1.0, 1.0 / lam])
+        work[where] = (tw, lam, 0.97 * rng.uniform(0.5, 1.0, size=n))
+    for _ in range(repeats):
+        for where, (ctx, _lam) in cases.items():
+            for law_name in laws:
+                try:
+                    law = make_law(law_name, None, where, **ctx)
+                except Exception:
+                    continue
+                tw, lam_, scale = work[where]
+                start = time.perf_counter()
+                for s, k in zip(tw, scale):
+                    row = law.slippage(s, 0.3, lam_)
+                    law.load_ratio(-k * row.beta_22, 1.0, 0.3, lam_)
+                times.setdefault((where, law_name), []).append(
+                    (time.perf_counter() - start) / n)
+    parts = []
+    for where in cases:
+        base = times.get((where, "ellipsoid"))
+        for law_name in laws:
+            t = times.get((where, law_name))
+            if not t:
+                continue
+            med = float(np.median(t))
+            ratio = f", {med / float(np.median(base)):.0f}x the ellipsoid" if base and (
+                law_name != "ellipsoid") else ""
+            parts.append(f"{where} {law_name} {1e6 * med:.0f} µs{ratio}")
+    return "; ".join(parts)
+
+
 def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
     """The paper scenarios' verdict, written from the measured numbers."""
     heads = {k: h for k, h, _ in PAPER_METRICS}
@@ -339,6 +380,7 @@ def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
                      for (t, g), w in sorted(walls.items()) if (t, g) != ("ellipsoid",
                                                                           "ellipsoid"))
     contact = "; ".join(f"{per[k][1]} {100 * per[k][0]:+.1f} % ({per[k][2]})" for k in _CONTACT)
+    micro = law_costs(laws)
     lines = [
         f"* **The paper's closed-loop scenarios: the tracking results depend little on the law.** "
         f"The controller closes the loop on the measured wrench, and the tracking metrics (final "
@@ -355,10 +397,13 @@ def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
         "history, and for any patch that spins while it slides (pushing, in-hand rotation, the "
         "open-loop slide above), use the `patch` law; for the paper's tracking results the "
         "ellipsoid is good enough.",
-        f"* **Cost** (wall time of the 2-s runs against ellipsoid/ellipsoid, summed over the two "
-        f"scenarios, measured in one run of this generator on a shared machine: ratios only): "
-        f"{cost}. The disc's gauge (the stationary test) is solved at every step while the tip "
-        "sticks.",
+        f"* **Cost.** Per Table-1 evaluation (a slippage row and a load ratio B of a wrench "
+        f"near the surface, 200 fixed random twists, the laws interleaved, median of 5 "
+        f"repeats): {micro}. The wall times in the tables above (and their ratios against "
+        f"ellipsoid/ellipsoid, summed over both scenarios: {cost}) were taken one after another "
+        "on a shared machine and are dominated by its load; the per-evaluation ratio is the "
+        "one to read. The patch law's B is a Newton solve (warm-started), the ellipsoid's a "
+        "formula.",
     ]
     return lines
 
