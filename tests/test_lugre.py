@@ -231,7 +231,7 @@ def test_bad_parameters_name_the_parameter():
         LuGreLaw(mu_s_ratio=0.5)
     with pytest.raises(ParameterError, match="mu_s"):
         make_law("lugre", {"mu_s": 0.05}, "ground", mu=0.1)
-    with pytest.raises(ParameterError, match="valid"):
+    with pytest.raises(ParameterError, match="coulomb.*known: ellipsoid, lugre, patch"):
         make_law("coulomb", None, "tip")
     law = make_law("lugre", {"sigma0": 2e4, "mu_s": 0.15}, "ground", mu=0.1)
     assert law.sigma0 == 2e4 and law.mu_s_ratio == pytest.approx(1.5)

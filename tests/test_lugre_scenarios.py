@@ -25,16 +25,16 @@ def test_nested_lugre_table_is_validated_and_built():
         "t.toml",
     )
     sc = validate(raw, "t.toml")
-    assert sc["tip.lugre"]["sigma0"] == 2e4
+    assert sc["tip"]["lugre"]["sigma0"] == 2e4
     law = build(sc).system.tip.law
     assert isinstance(law, LuGreLaw) and law.sigma0 == 2e4
     assert law.mu_s_ratio == pytest.approx(0.6 / 0.5)
     # dotted overrides reach the sub-table
     sc2 = sc.with_overrides({"tip.lugre.sigma1": 10.0, "ground.law": "lugre"})
-    assert sc2["tip.lugre"]["sigma1"] == 10.0 and sc2["ground.lugre"]["sigma0"] == 1e4
+    assert sc2["tip"]["lugre"]["sigma1"] == 10.0 and sc2["ground"]["lugre"]["sigma0"] == 1e4
     # a study that switches the law back drops the LuGre table
     sc3 = sc2.with_overrides({"tip.law": "ellipsoid"})
-    assert "tip.lugre" not in sc3.params and sc3["ground.lugre"]["sigma0"] == 1e4
+    assert "lugre" not in sc3["tip"] and sc3["ground"]["lugre"]["sigma0"] == 1e4
 
 
 @pytest.mark.parametrize(

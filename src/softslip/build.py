@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .contact import Contact, FrictionRegion
+from .contact import Contact, FrictionRegion, make_law
 from .control import CirclePath, EllipsePath, Gains, LinePath, Path, SlipController
 from .control.robust import ForceGains, RobustSlipController, WrenchNoise
 from .errors import KinematicsError, ParameterError, ScenarioError
@@ -67,17 +67,6 @@ def _scaled_object(obj: PlanarObject, scale: float) -> PlanarObject:
     I = model.inertias[j]
     model.inertias[j] = pin.Inertia(I.mass * scale, I.lever, I.inertia * scale)
     return PlanarObject(model=model, a=obj.a, b=obj.b, W=obj.W, urdf_path=obj.urdf_path)
-
-
-def _make_law(P: dict, where: str, src: str):
-    """The friction law of a contact from ``[where] law`` and its ``[where.<law>]`` table."""
-    from .contact import make_law
-
-    name = P[where].get("law", "ellipsoid")
-    try:
-        return make_law(name, P.get(f"{where}.{name}"), where, mu=P[where]["mu"])
-    except ParameterError as exc:
-        raise ScenarioError(f"{src}: [{where}.{name}] {exc}") from exc
 
 
 def build(scenario: Scenario) -> Setup:
@@ -134,11 +123,14 @@ def build(scenario: Scenario) -> Setup:
         obj = _scaled_object(obj, pl["object_mass_scale"])
 
     regions = [FrictionRegion(r["y_min"], r["y_max"], r["mu"]) for r in P["ground"]["regions"]]
-    ground = Contact(
-        "ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions,
-        law=_make_law(P, "ground", src),
-    )
-    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c, law=_make_law(P, "tip", src))
+    try:  # friction laws by name (softslip.contact.registry); sub-tables [ground.LAW], [tip.LAW]
+        law_g = make_law(P["ground"]["law"], P["ground"].get(P["ground"]["law"]), "ground",
+                         footprint=(obj.a, obj.b), mu=P["ground"]["mu"])
+        law_c = make_law(t["law"], t.get(t["law"]), "tip", k=tip.k, mu=t["mu"])
+    except ParameterError as exc:
+        raise ScenarioError(f"{src}: {exc}") from exc
+    ground = Contact("ground", mu=P["ground"]["mu"], lam=obj.lambda_g, regions=regions, law=law_g)
+    tip_contact = Contact("tip", mu=t["mu"], lam_of=tip.lambda_c, law=law_c)
     system = System(
         obj,
         ground,

@@ -132,6 +132,23 @@ _regions.json_schema = {
     },
 }
 
+# friction laws of [tip] law / [ground] law (softslip.contact.registry); a law's parameters live
+# in the sub-table [tip.NAME] / [ground.NAME] (a SCHEMA section with a dotted name, see SUBTABLES)
+LAWS = ("ellipsoid", "patch", "lugre")
+_LAW_VALID = "'ellipsoid', 'patch' or 'lugre' (friction law, docs/friction-laws.md)"
+
+
+def _law(v):
+    """A friction law's name: a built-in one, or one registered with contact.register_law."""
+    if v in LAWS:
+        return True
+    from .contact.registry import law_names  # imported where used (start-up time)
+
+    return isinstance(v, str) and v in law_names()
+
+
+_law.json_schema = {"enum": list(LAWS)}
+
 # section -> key -> (check, description of the valid values, default or REQUIRED)
 REQUIRED = object()
 SCHEMA: dict[str, dict[str, tuple]] = {
@@ -165,6 +182,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "C_eq": (_nonneg, _NONNEG + " [N s/m]", REQUIRED),
         "mu": (_nonneg, _NONNEG + " (tip/object friction coefficient mu_c)", REQUIRED),
         "N_max": (_pos, _POS + " [N] (tip force limit; the run stops beyond it)", 50.0),
+        "law": (_law, _LAW_VALID, "ellipsoid"),
     },
     "object": {
         "urdf": (_str, "a URDF path of a planar object (joints x, y, theta)", "models/box.urdf"),
@@ -172,6 +190,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     "ground": {
         "mu": (_nonneg, _NONNEG + " (object/ground friction coefficient mu_g)", REQUIRED),
         "regions": (_regions, "a list of tables {y_min, y_max, mu} (Eq. 28)", []),
+        "law": (_law, _LAW_VALID, "ellipsoid"),
     },
     "controller": {
         "N_ini": (_pos, _POS + " [N]", REQUIRED),
@@ -269,64 +288,45 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     },
 }
 # sections that a scenario may leave out (the others are required)
-OPTIONAL_SECTIONS = ("plant", "study", "object", "mujoco")
-
-# --- friction laws (LAWS_CONTRACT item 5; s2-15l). `[tip] law` / `[ground] law` pick the law
-# (the generic key is s2-15p's; this minimal version stands until the merge), and the LuGre
-# parameters live in the sub-tables [tip.lugre] / [ground.lugre] (softslip.contact.lugre). A
-# TOML sub-table [tip.lugre] is validated as the section "tip.lugre" (_lift_law_tables), so its
-# errors name "[tip.lugre] key" and `--set tip.lugre.sigma0=...` works like any other key.
-LAWS = ("ellipsoid", "lugre")
-for _where in ("tip", "ground"):
-    SCHEMA[_where]["law"] = (
-        _one_of(*LAWS), "'ellipsoid' or 'lugre' (the contact's friction law)", "ellipsoid"
-    )
-    SCHEMA[f"{_where}.lugre"] = {
-        "sigma0": (_pos, _POS + " [1/m] (bristle stiffness per unit normal force)", 1.0e4),
-        "sigma1": (_nonneg, _NONNEG + " [s/m] (bristle damping per unit normal force)", 60.0),
-        "sigma2": (_nonneg, _NONNEG + " [s/m] (viscous friction per unit normal force)", 0.0),
-        "mu_s": (_nonneg, _NONNEG + ", >= mu (static coefficient; default: mu, no Stribeck drop)",
-                 None),
-        "v_s": (_pos, _POS + " [m/s] (Stribeck speed, on |s'|_lambda)", 1.0e-3),
-        "alpha": (_pos, _POS + " (Stribeck exponent; 2 in the reference)", 2.0),
-        "passive_damping": (_bool, "true or false (sigma1 attenuated to stay passive)", True),
-    }
-OPTIONAL_SECTIONS = OPTIONAL_SECTIONS + ("tip.lugre", "ground.lugre")
+# the patch law's options (softslip.contact.patch; both contacts take the same keys)
+def _nodes(v):
+    return _int(v) and 2 <= v <= 2000
 
 
-def _lift_law_tables(raw: Mapping[str, Any], source: str) -> dict:
-    """Move a nested ``[tip.lugre]`` table (raw["tip"]["lugre"]) to the section "tip.lugre";
-    a contact with ``law = "lugre"`` and no sub-table gets one of defaults."""
-    raw = dict(raw)
-    for where in ("tip", "ground"):
-        table = raw.get(where)
-        if not isinstance(table, dict):
-            continue
-        if "lugre" in table:
-            if f"{where}.lugre" in raw:
-                raise ScenarioError(f"{source}: [{where}.lugre] is given twice")
-            table = dict(table)
-            raw[f"{where}.lugre"] = table.pop("lugre")
-            raw[where] = table
-        if table.get("law") == "lugre" and raw.get(f"{where}.lugre") is None:
-            raw[f"{where}.lugre"] = {}
-    return raw
+def _far(v):
+    return _num(v) and v > 1
 
 
-def _check_law_tables(p: dict, source: str) -> None:
-    """A law sub-table needs its law; LuGre's mu_s is at least the contact's mu."""
-    for where in ("tip", "ground"):
-        sub = p.get(f"{where}.lugre")
-        if sub is None:
-            continue
-        if p[where]["law"] != "lugre":
-            raise ScenarioError(
-                f"{source}: [{where}.lugre] is given but [{where}] law = {p[where]['law']!r}; "
-                f"set [{where}] law = 'lugre' or remove the table"
-            )
-        mu = p[where]["mu"]
-        if sub["mu_s"] is not None and (sub["mu_s"] < mu or (mu == 0 and sub["mu_s"] != 0)):
-            raise _err(source, f"{where}.lugre", "mu_s", sub["mu_s"], f">= [{where}] mu = {mu!r}")
+_nodes.json_schema = {"type": "integer", "minimum": 2, "maximum": 2000}
+_far.json_schema = {"type": "number", "exclusiveMinimum": 1}
+_PATCH_SECTION = {
+    "n_radial": (_nodes, "a whole number in [2, 2000] (Gauss nodes per radial piece of the "
+                 "disc's rule; tip only)", 48),
+    "n_far": (_nodes, "a whole number in [2, 2000] (far-field Gauss nodes per direction)", 16),
+    "far": (_far, "a finite number > 1 (the ICR counts as far beyond this many patch radii)",
+            4.0),
+}
+SCHEMA["tip.patch"] = _PATCH_SECTION
+SCHEMA["ground.patch"] = dict(_PATCH_SECTION)
+# the LuGre law's parameters (softslip.contact.lugre), per unit normal force
+_LUGRE_SECTION = {
+    "sigma0": (_pos, _POS + " [1/m] (bristle stiffness per unit normal force)", 1.0e4),
+    "sigma1": (_nonneg, _NONNEG + " [s/m] (bristle damping per unit normal force)", 60.0),
+    "sigma2": (_nonneg, _NONNEG + " [s/m] (viscous friction per unit normal force)", 0.0),
+    "mu_s": (_nonneg, _NONNEG + ", >= mu (static coefficient; default: mu, no Stribeck drop)",
+             None),
+    "v_s": (_pos, _POS + " [m/s] (Stribeck speed, on |s'|_lambda)", 1.0e-3),
+    "alpha": (_pos, _POS + " (Stribeck exponent; 2 in the reference)", 2.0),
+    "passive_damping": (_bool, "true or false (sigma1 attenuated to stay passive)", True),
+}
+SCHEMA["tip.lugre"] = _LUGRE_SECTION
+SCHEMA["ground.lugre"] = dict(_LUGRE_SECTION)
+#: sections with a dotted name are sub-tables: "tip.patch" is [tip.patch], i.e. raw["tip"]["patch"];
+#: optional, validated like a section and stored as params["tip"]["patch"]; given only with the
+#: matching law ([tip] law = "patch"), and filled with its defaults when that law is chosen
+#: without it (so a run's resolved parameters name every parameter of its law).
+SUBTABLES = tuple(s for s in SCHEMA if "." in s)
+OPTIONAL_SECTIONS = ("plant", "study", "object", "mujoco", *SUBTABLES)
 # JSON Schema of the checks written inline in SCHEMA
 SCHEMA["finger"]["actuated"][0].json_schema = {
     "type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1
@@ -376,11 +376,20 @@ class Scenario:
                     f"{self.source}: --set {key}: unknown section {section!r}; sections: "
                     f"{sorted(s for s in SCHEMA if s)}"
                 )
+            if section in SUBTABLES:  # tip.patch.n_radial -> raw["tip"]["patch"]["n_radial"]
+                parent, child = section.split(".", 1)
+                raw.setdefault(parent, {}).setdefault(child, {})[field] = value
+                continue
             raw.setdefault(section, {})[field] = value
         raw = {k: v for k, v in raw.items() if v is not None}
-        for where in ("tip", "ground"):  # an override away from lugre drops its table (s2-15l)
-            if f"{where}.law" in overrides and raw.get(where, {}).get("law") != "lugre":
-                raw.pop(f"{where}.lugre", None)
+        for where in ("tip", "ground"):  # an override of the law drops the other laws' tables
+            if f"{where}.law" in overrides and isinstance(raw.get(where), dict):
+                law = raw[where].get("law")
+                for sub in SUBTABLES:
+                    parent, child = sub.split(".", 1)
+                    given = any(k.startswith(sub + ".") for k in overrides)
+                    if parent == where and child != law and not given:
+                        raw[where].pop(child, None)
         return validate(strip_none(raw), self.source)
 
 
@@ -388,8 +397,8 @@ def strip_none(raw: dict) -> dict:
     """A copy of a parameter tree without the keys whose value is None (unset options)."""
     out = {}
     for key, value in raw.items():
-        if isinstance(value, dict):
-            out[key] = {k: v for k, v in value.items() if v is not None}
+        if isinstance(value, dict):  # a section, or a law's sub-table inside one ([tip.lugre])
+            out[key] = strip_none(value)
         elif value is not None:
             out[key] = value
     return out
@@ -413,10 +422,9 @@ def _err(source: str, section: str, key: str, value: Any, valid: str) -> Scenari
 
 def validate(raw: Mapping[str, Any], source: str) -> Scenario:
     """Check every key of a parsed scenario; fill defaults; return a Scenario."""
-    raw = _lift_law_tables(raw, source)
     params: dict[str, Any] = {}
     for key in raw:
-        if key not in SCHEMA[""] and key not in SCHEMA:
+        if key not in SCHEMA[""] and (key not in SCHEMA or key in SUBTABLES):
             raise ScenarioError(
                 f"{source}: unknown key {key!r}; top-level keys: {sorted(SCHEMA[''])}, "
                 f"sections: {sorted(s for s in SCHEMA if s)}"
@@ -424,6 +432,15 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
     for section, spec in SCHEMA.items():
         if section == "":
             table = {k: v for k, v in raw.items() if k in SCHEMA[""]}
+        elif section in SUBTABLES:
+            parent, child = section.split(".", 1)
+            table = raw.get(parent, {}).get(child) if isinstance(raw.get(parent), dict) else None
+            if table is None:
+                if params[parent]["law"] != child:
+                    continue
+                table = {}  # the chosen law without its table: the table's defaults
+            if not isinstance(table, dict):
+                raise ScenarioError(f"{source}: [{section}] must be a table, got {_show(table)}")
         else:
             table = raw.get(section)
             optional = section in OPTIONAL_SECTIONS
@@ -438,7 +455,7 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
             if not isinstance(table, dict):
                 raise ScenarioError(f"{source}: [{section}] must be a table, got {_show(table)}")
         for key in table:
-            if key not in spec:
+            if key not in spec and f"{section}.{key}" not in SUBTABLES:
                 raise ScenarioError(
                     f"{source}: unknown key {key!r} in [{section}]; valid keys: {sorted(spec)}"
                 )
@@ -463,6 +480,9 @@ def validate(raw: Mapping[str, Any], source: str) -> Scenario:
                 out[key] = copy.deepcopy(default)
         if section == "":
             params.update(out)
+        elif section in SUBTABLES:
+            parent, child = section.split(".", 1)
+            params[parent][child] = out
         else:
             params[section] = out
     _cross_checks(params, source)
@@ -514,7 +534,20 @@ def _cross_checks(p: dict, source: str) -> None:
                            "noise is an option of kind = 'robust')")
     if p["tip"]["gamma"] >= 1:
         raise _err(source, "tip", "gamma", p["tip"]["gamma"], "< 1 (power law r = c N^gamma)")
-    _check_law_tables(p, source)
+    for sub in SUBTABLES:  # a law's sub-table only with that law
+        parent, child = sub.split(".", 1)
+        if child in p[parent] and p[parent]["law"] != child:
+            raise ScenarioError(
+                f"{source}: [{sub}] is given but [{parent}] law = {p[parent]['law']!r}; "
+                f"set [{parent}] law = {child!r} or remove [{sub}]"
+            )
+    for where in ("tip", "ground"):  # LuGre's static coefficient is at least the Coulomb one
+        sub = p[where].get("lugre")
+        if sub is None or sub["mu_s"] is None:
+            continue
+        mu = p[where]["mu"]
+        if sub["mu_s"] < mu or (mu == 0 and sub["mu_s"] != 0):
+            raise _err(source, f"{where}.lugre", "mu_s", sub["mu_s"], f">= [{where}] mu = {mu!r}")
 
 
 # ---------------------------------------------------------------------------- loading

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import Contact, FrictionLaw
+from .contact import Contact, FrictionLaw, make_law
 from .contact.ellipsoid import EllipsoidLaw
 from .errors import ParameterError, SoftslipWarning
 from .models import model_path
@@ -111,7 +111,7 @@ def slide_and_spin(
     mu: float = 0.1,
     obj: PlanarObject | None = None,
     lam: float | None = None,
-    law: FrictionLaw | None = None,
+    law: FrictionLaw | str | None = None,
     dt: float = 1e-3,
     t_end: float | None = None,
     pose: Sequence[float] = (0.0, 0.0, 0.0),
@@ -127,7 +127,10 @@ def slide_and_spin(
         mu: ground friction coefficient (>= 0).
         obj: the body (default: the paper's box, models/box.urdf).
         lam: limit-surface lambda [m] (default: lambda_g of the box footprint, Eq. 13).
-        law: friction law (default: the ellipsoid).
+        law: friction law (default: the ellipsoid), or a law's name for
+            :func:`softslip.contact.make_law` ("ellipsoid", "patch": the exact limit surface of
+            the object's footprint under uniform pressure, ...), built for the ground with the
+            object's footprint.
         dt: time step [s].
         t_end: duration [s]. Default: run until the body stops, i.e. to the closed-form bound
             :func:`stop_time_bound` (plus 1 % and two steps); a law other than the ellipsoid gets
@@ -182,6 +185,8 @@ def slide_and_spin(
             raise ParameterError(f"push must be 3 finite numbers (F_x, F_y, M_z), got {push!r}")
         if t_end is None:
             raise ParameterError("a pushed body need not stop: give t_end [s] with push")
+    if isinstance(law, str):
+        law = make_law(law, None, "ground", footprint=(obj.a, obj.b), mu=mu)
     contact = Contact(
         "ground", mu=mu, lam=lam if lam is not None else obj.lambda_g, law=law or EllipsoidLaw()
     )
