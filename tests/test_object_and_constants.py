@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -94,3 +95,50 @@ def test_N_el_decreases_on_0_R():
 def test_bad_tip_parameters(field, value):
     with pytest.raises(ParameterError, match=f"tip.{field}"):
         SoftTip(**{field: value})
+
+
+@pytest.mark.parametrize(
+    ("call", "named"),
+    [
+        (lambda: lambda_g(0.2, -0.15), "rectangle width b [m]"),
+        (lambda: lambda_g(math.nan, 0.15), "rectangle length a [m]"),
+        (lambda: lambda_c(3.0, 0.0), "contact radius r [m]"),
+        (lambda: lambda_c_ratio(-3.0), "pressure-profile exponent k"),
+    ],
+)
+def test_limit_surface_inputs_outside_their_domain_are_named(call, named):
+    """Eq. 13 needs a > 0, b > 0, r > 0 and k > 0; the error names the quantity and the rule."""
+    with pytest.raises(ParameterError, match=re.escape(named) + " must be a finite number > 0"):
+        call()
+
+
+def _box_urdf(tmp_path, visual_size: str, collision_size: str):
+    text = model_path("box.urdf").read_text(encoding="utf-8")
+    text = text.replace('<visual><origin xyz="0 0 0.01"/><geometry><box size="0.2 0.15 0.02"/>',
+                        f'<visual><origin xyz="0 0 0.01"/><geometry><box size="{visual_size}"/>')
+    text = text.replace('<collision><origin xyz="0 0 0.01"/><geometry><box size="0.2 0.15 0.02"/>',
+                        f'<collision><origin xyz="0 0 0.01"/><geometry><box size="{collision_size}"/>')
+    path = tmp_path / "box.urdf"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_the_object_takes_its_size_from_the_collision_box_not_the_visual_one(tmp_path):
+    """Contact happens on the collision geometry; a visual box of another size (listed first in
+    the file) only changes the picture. a, b, W and lambda_g come from the collision box."""
+    obj = load_object(_box_urdf(tmp_path, "0.3 0.3 0.05", "0.2 0.15 0.02"))
+    assert (obj.a, obj.b, obj.W) == (0.2, 0.15, 0.02)
+
+
+def test_an_object_pinocchio_cannot_build_is_refused_naming_the_file(tmp_path, monkeypatch):
+    import softslip.planar_object as po
+
+    path = _box_urdf(tmp_path, "0.2 0.15 0.02", "0.2 0.15 0.02")
+
+    def refuse(_path):
+        raise ValueError("joint 'theta' has no child")
+
+    monkeypatch.setattr(po.pin, "buildModelFromUrdf", refuse)
+    with pytest.raises(po.ModelError, match=re.escape(f"{path}: Pinocchio could not build the "
+                                                      "object: joint 'theta' has no child")):
+        load_object(path)

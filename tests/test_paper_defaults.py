@@ -9,12 +9,14 @@ plant perturbation's mass and inertia scaling against closed forms.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
 from softslip.build import build
 from softslip.control import Gains
+from softslip.errors import ParameterError
 from softslip.limit_surface import lambda_c_ratio
 from softslip.models import model_path
 from softslip.planar_object import load_object
@@ -165,6 +167,25 @@ def test_a_perturbed_finger_keeps_its_locked_joints_and_base_pose():
     assert pert.n == finger.n == 2
     assert pert.locked_joints == {"joint1": 0.4}
     assert tuple(pert.base_xyz) == tuple(finger.base_xyz)
+
+
+@pytest.mark.parametrize(
+    ("length_scale", "mass_scale", "named"),
+    [
+        ([1.0, 1.0], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([1.0, 0.0, 1.0], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([1.0, 1.0, -0.5], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([math.nan, 1.0, 1.0], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([1.0, 1.0, 1.0], [1.0, 1.0, 0.0], "link_mass_scale must be 3 finite numbers > 0"),
+        ([1.0, 1.0, 1.0], [1.0, math.inf, 1.0], "link_mass_scale must be 3 finite numbers > 0"),
+    ],
+)
+def test_a_perturbation_scale_that_is_not_a_positive_number_per_link_is_refused(
+        length_scale, mass_scale, named):
+    """A link of zero or negative length or mass is no plant; one scale per moving link."""
+    finger = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip")
+    with pytest.raises(ParameterError, match=re.escape(named)):
+        perturb_finger(finger, length_scale, mass_scale)
 
 
 def test_object_mass_scale_scales_the_box_mass_and_its_yaw_inertia():

@@ -70,3 +70,35 @@ def test_overwrite_keeps_the_existing_mode(tmp_path):
     results.atomic_write_text(target, "new")
     assert target.read_text() == "new"
     assert stat.S_IMODE(target.stat().st_mode) == 0o640
+
+
+def test_an_atomic_write_never_opens_another_writers_temporary_file(tmp_path, monkeypatch):
+    """The temporary name is created exclusively (O_EXCL): if a file of that name exists (a
+    second writer picked the same random name), it is left alone and a fresh name is drawn."""
+    target = tmp_path / "summary.json"
+    names = iter(["aaaaaaaaaaaa", "bbbbbbbbbbbb"])
+    monkeypatch.setattr(results.secrets, "token_hex", lambda n: next(names))
+    other = tmp_path / ".summary.json.aaaaaaaaaaaa.tmp"
+    other.write_text("the other writer's half-written data")
+    results.atomic_write_text(target, '{"ok": true}')
+    assert target.read_text() == '{"ok": true}'
+    assert other.read_text() == "the other writer's half-written data"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [other.name, "summary.json"]
+
+
+@pytest.mark.parametrize(
+    ("summary", "npz_id", "refused"),
+    [
+        ({}, None, False),  # written before run ids (softslip < 0.2): nothing to compare
+        ({results.RUN_ID_KEY: "r1"}, np.array("r1"), False),
+        ({results.RUN_ID_KEY: "r1"}, np.array("r2"), True),
+        ({}, np.array("r1"), True),  # one file has an id, the other none: different runs
+        ({results.RUN_ID_KEY: "r1"}, None, True),
+    ],
+)
+def test_check_run_id_pairs_the_two_files_of_one_run(tmp_path, summary, npz_id, refused):
+    if refused:
+        with pytest.raises(results.OutputError, match="come from different runs"):
+            results.check_run_id(tmp_path, summary, npz_id)
+    else:
+        results.check_run_id(tmp_path, summary, npz_id)

@@ -212,3 +212,19 @@ def test_software_versions_name_the_running_interpreter_and_libraries():
     assert v["numpy"] == np.__version__ and v["scipy"] == scipy.__version__
     assert set(v) == {"python", "softslip", "pin", "numpy", "scipy", "example-robot-data",
                       "yourdfpy"}
+
+
+def test_the_median_window_of_a_two_sample_run_is_set_by_its_step():
+    """The window spans 5 ms whatever the run's length: two samples 1 ms apart give 5.
+
+    A window longer than the record leaves it unfiltered (despike returns the samples), so the
+    peaks are the raw ones.
+    """
+    t = np.array([0.0, 1e-3])
+    F_c = np.array([[0.0, 0.0, -0.3, 0.2], [0.0, 0.0, 0.1, 0.4]])
+    tau = np.array([[1.0], [-2.0]])
+    f = filtered_peaks({"t": t, "F_c": F_c, "tau": tau})
+    assert f["median_window_samples"] == 5
+    assert f["peak_N_c_median5ms"] == 0.4
+    assert f["peak_abs_M_c_median5ms"] == 0.3
+    assert f["peak_abs_tau_median5ms"] == [2.0]

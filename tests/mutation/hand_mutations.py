@@ -145,7 +145,7 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "tests/robot/test_repair_inertia.py"),
     ("src/softslip/simulator.py", "        if not ground.regions:\n            return None\n        iy",
      "        return None\n        iy", "tests/test_paper_s2_band.py"),
-    # survivors of the sampled mutmut smoke runs (tests/mutation/run_mutmut.sh), now killed
+    # survivors of the sampled mutmut smoke runs (tests/mutation/run_mutmut.py), now killed
     ("src/softslip/robot/perturb.py", "        tip=finger.tip,", "        tip=None,", T_DEFAULTS),
     ("src/softslip/robot/perturb.py", "        locked_joints=dict(finger.locked_joints),\n", "",
      T_DEFAULTS),
