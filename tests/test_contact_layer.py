@@ -303,3 +303,22 @@ def test_static_torque_push_just_outside_the_ground_surface_slides_the_ground(ma
     assert 1.0 < stat.B_g < 1.05 and stat.B_c < 0.5, (stat.B_g, stat.B_c)
     assert modes[1] == INC, (modes, sol.B_c, sol.B_g)
     assert sol.B_g == pytest.approx(1.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("mu", [-0.1, math.nan, math.inf])
+def test_a_ground_region_with_a_bad_mu_is_refused_naming_it(mu):
+    """Eq. 28's band needs a friction coefficient mu >= 0 (0: frictionless band is allowed)."""
+    assert FrictionRegion(0.0, 1.0, 0.0).mu == 0.0
+    with pytest.raises(ParameterError, match=r"ground region mu must be a finite number >= 0"):
+        FrictionRegion(0.0, 1.0, mu)
+
+
+def test_the_incipient_row_of_a_zero_stationary_wrench_is_refused():
+    """Table 1's incipient row divides by |f_bar|: with no stationary wrench there is no slip
+    direction, and the law says so instead of returning NaN."""
+    law = EllipsoidLaw()
+    row = law.incipient(np.array([3.0, 4.0, 0.0]), 0.5, 0.01)
+    assert (row.beta_1, row.beta_21) == (0.0, 1.0)
+    assert row.beta_22 == pytest.approx([-0.3, -0.4, 0.0], rel=1e-12)  # -mu f / |f|, |f| = 5
+    with pytest.raises(ParameterError, match="incipient-slip row needs a non-zero stationary"):
+        law.incipient(np.zeros(3), 0.5, 0.01)

@@ -30,7 +30,8 @@ What it does:
 4. Writes ``OUT/summary.tsv`` and ``OUT/summary.md`` (per module: sampled, killed, survived,
    timeout, no test, other, kill rate), ``OUT/MODULE.tsv`` (every sampled mutant and its
    status), ``OUT/survivors.md`` (the diff of each surviving or unreached mutant, to triage)
-   and ``OUT/commit.txt`` (the commit measured).
+   and ``OUT/commit.txt`` (the commit at the start; ``OUT/commit-MODULE.txt``: the commit each
+   module's copy was taken from).
 
 Kill rate = (killed + timeout) / sampled. A timeout counts as a kill (mutmut's own score does
 the same: the mutant made the tests hang, which the suite's CPU limit reports as a failure).
@@ -134,6 +135,12 @@ def _copy_tree(dest: Path, worktree: bool) -> None:
             shutil.copy2(src, dest / name)
 
 
+def _commit(worktree: bool) -> str:
+    head = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], check=True,
+                          capture_output=True, text=True).stdout.strip()
+    return head + (" + working tree" if worktree else "")
+
+
 def _configure(work: Path, files: list[str], tests: list[str]) -> None:
     def arr(items: list[str]) -> str:
         return "[" + ", ".join(f'"{s}"' for s in items) + "]"
@@ -204,6 +211,7 @@ def run_module(out: Path, module: str, sample: list[str], children: int,
     tests = [*tests, *extra_tests]
     work = out / f"work-{module}"
     _copy_tree(work, worktree)
+    (out / f"commit-{module}.txt").write_text(_commit(worktree) + "\n", encoding="utf-8")
     _configure(work, files, tests)
     _mm(work, "run", "softslip.__none__.x__none__mutmut_0", log="generate.log")  # + test stats
     _mm(work, "run", "--max-children", str(children), *sample, log="run.log")
@@ -274,10 +282,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.nice:
         os.nice(a.nice)
     out.mkdir(parents=True, exist_ok=True)
-    commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], check=True,
-                            capture_output=True, text=True).stdout.strip()
-    if a.worktree:
-        commit += " + working tree"
+    commit = _commit(a.worktree)
     (out / "commit.txt").write_text(commit + "\n", encoding="utf-8")
     modules = a.modules or CORE
 
