@@ -322,3 +322,13 @@ def test_the_incipient_row_of_a_zero_stationary_wrench_is_refused():
     assert row.beta_22 == pytest.approx([-0.3, -0.4, 0.0], rel=1e-12)  # -mu f / |f|, |f| = 5
     with pytest.raises(ParameterError, match="incipient-slip row needs a non-zero stationary"):
         law.incipient(np.zeros(3), 0.5, 0.01)
+
+
+def test_a_constant_torque_drive_commands_no_task():
+    """Open loop: tau = tau0 exactly (K = 0), and the task quantities a, x_des and N_des are
+    undefined, i.e. float NaN, not a placeholder of another type."""
+    out = ConstantTorque([0.1, -0.2, 0.3]).output(0.0, None, None, None, None, None, 0.0, None)
+    assert out.tau0.tolist() == [0.1, -0.2, 0.3] and not out.K.any() and out.K.shape == (3, 4)
+    assert out.a.shape == (3,) and np.isnan(out.a).all()
+    assert out.x_des.shape == (2,) and np.isnan(out.x_des).all()
+    assert math.isnan(out.N_des)

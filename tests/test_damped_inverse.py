@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from softslip.control import EllipsePath, SlipController
 
@@ -73,3 +74,22 @@ def test_a_redundant_finger_meets_the_task_and_keeps_its_posture_in_the_null_spa
     # at the posture target and at rest only the minimum-norm task solution is left
     qdd0 = ctrl._damped_qdd(J, rhs, np.zeros(n), np.zeros(n))
     np.testing.assert_allclose(qdd0, min_norm, rtol=1e-10, atol=1e-12)
+
+
+def test_the_quick_conditioning_test_never_overstates_sigma_min_and_is_tight_when_it_can_be():
+    """``_sigma_min_at_least(J, s)`` uses sigma_3 >= 2 |det J| / |J|_F^2 (docstring).
+
+    The bound is exact up to 1 + sigma_3^2 / (2 sigma_1^2) when sigma_1 = sigma_2, so for
+    J = R1 diag(1, 1, s3) R2 (random rotations, s3 = 1e-2):
+    * sigma_min 0.1 % above s3: the true answer is "no", and the quick test must not say yes;
+    * sigma_min 0.1 % below s3: 2 s3 / (2 + s3^2) = s3 (1 - 5e-5) > sigma_min, so the quick
+      test is conclusive and says yes (the exact inverse is taken without an SVD).
+    """
+    from softslip.control.controller import _sigma_min_at_least
+
+    s3 = 1e-2
+    for seed in range(20):
+        J = _rotation(10 + seed) @ np.diag([1.0, 1.0, s3]) @ _rotation(50 + seed).T
+        assert np.linalg.svd(J, compute_uv=False)[-1] == pytest.approx(s3, rel=1e-12)
+        assert not _sigma_min_at_least(J, s3 * 1.001)
+        assert _sigma_min_at_least(J, s3 * 0.999)

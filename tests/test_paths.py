@@ -99,3 +99,12 @@ def test_check_catches_a_user_path_that_is_nan_only_in_its_acceleration():
 def test_a_path_duration_must_be_positive_and_finite(bad):
     with pytest.raises(ParameterError, match="path.duration must be > 0 s"):
         LinePath((0.0, 0.0), (1.0, 0.0), bad)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf])
+def test_a_circle_needs_a_positive_radius_and_duration(bad):
+    """A circle of radius 0 is a point (no path to follow); a duration of 0 divides by zero."""
+    with pytest.raises(ParameterError, match="path.radius must be > 0 m"):
+        CirclePath((0.0, 0.0), bad, 0.0, 1.0, 1.0)
+    with pytest.raises(ParameterError, match="path.duration must be > 0 s"):
+        CirclePath((0.0, 0.0), 0.1, 0.0, 1.0, bad)
