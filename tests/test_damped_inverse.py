@@ -93,3 +93,34 @@ def test_the_quick_conditioning_test_never_overstates_sigma_min_and_is_tight_whe
         assert np.linalg.svd(J, compute_uv=False)[-1] == pytest.approx(s3, rel=1e-12)
         assert not _sigma_min_at_least(J, s3 * 1.001)
         assert _sigma_min_at_least(J, s3 * 0.999)
+
+
+def test_a_controller_with_its_own_model_keeps_it_when_bound_to_another_plant():
+    """Model mismatch (robustness studies): the controller computes with its own finger model.
+
+    Bound to a perturbed plant, a controller that holds the nominal model keeps it; it reads
+    the plant only through the measured terms (tip height and its rate). Its feedforward torque
+    M q'' + h then differs from the one a controller of the plant's own model commands from the
+    same measurement (the links differ by 7-10 %, so by far more than round-off: > 1 %).
+    """
+    from softslip.models import model_path
+    from softslip.robot import load_finger
+    from softslip.robot.perturb import perturb_finger
+    from softslip.tip import SoftTip
+
+    nominal = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip",
+                          tip=SoftTip())
+    plant = perturb_finger(nominal, [1.08, 0.93, 1.06], [0.9, 1.1, 0.92])
+    q, v = np.array([0.3, 0.5, 1.8]), np.array([0.05, -0.1, 0.2])
+    terms = plant.compute(q, v, 0.0164, -1e-4)
+    slip = (np.array([1e-3, -2e-3, 0.1]), 0.007)
+    q_o, v_o = np.array([0.0, 0.001, 0.0]), np.array([0.01, 0.0, 0.0])
+    own = _controller(model=nominal)
+    own.bind(plant)
+    assert own.model is nominal
+    plant_ctrl = _controller()
+    plant_ctrl.bind(plant)
+    assert plant_ctrl.model is plant
+    out = own.output(0.1, q, v, q_o, v_o, terms, 0.02, slip)
+    out_plant = plant_ctrl.output(0.1, q, v, q_o, v_o, terms, 0.02, slip)
+    assert np.abs(out_plant.tau0 - out.tau0).max() > 1e-2 * np.abs(out.tau0).max()
