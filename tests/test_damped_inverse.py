@@ -124,3 +124,27 @@ def test_a_controller_with_its_own_model_keeps_it_when_bound_to_another_plant():
     out = own.output(0.1, q, v, q_o, v_o, terms, 0.02, slip)
     out_plant = plant_ctrl.output(0.1, q, v, q_o, v_o, terms, 0.02, slip)
     assert np.abs(out_plant.tau0 - out.tau0).max() > 1e-2 * np.abs(out.tau0).max()
+
+
+def test_the_robust_controllers_task_inverse_is_the_pseudo_inverse_or_the_damped_one():
+    """robust._task_inverse against independent formulas (numpy's pinv, the normal equations):
+
+    * 3 joints, well conditioned: None (the caller solves exactly), not damped;
+    * 2 or 5 joints, well conditioned: the Moore-Penrose pseudo-inverse (pinv), not damped;
+    * 3 joints with s_min = 1e-4 < sigma_min = 1e-3: (J^T J + rho^2 I)^-1 J^T, damped.
+    """
+    from softslip.control.robust import _task_inverse
+
+    rng = np.random.default_rng(7)
+    J3 = _rotation(3) @ np.diag([0.3, 0.2, 0.05]) @ _rotation(4).T
+    assert _task_inverse(J3, 1e-3, 1e-2) == (None, False)
+    for n in (2, 5):
+        J = rng.normal(size=(3, n)) * 0.2
+        inv, damped = _task_inverse(J, 1e-3, 1e-2)
+        assert not damped
+        np.testing.assert_allclose(inv, np.linalg.pinv(J), rtol=1e-10, atol=1e-12)
+    Js = _rotation(5) @ np.diag([0.3, 0.2, 1e-4]) @ _rotation(6).T
+    inv, damped = _task_inverse(Js, 1e-3, 1e-2)
+    assert damped
+    normal = np.linalg.solve(Js.T @ Js + 1e-4 * np.eye(3), Js.T)
+    np.testing.assert_allclose(inv, normal, rtol=1e-9, atol=1e-12)
