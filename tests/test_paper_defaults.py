@@ -107,6 +107,23 @@ def test_N_des_is_N_ini_plus_K_s_times_the_running_maximum_of_delta_s(make_coupl
     np.testing.assert_allclose(a["N_des"], cs.N_ini + K_s * Phi, rtol=1e-12, atol=1e-15)
 
 
+def test_the_recorded_task_acceleration_is_eq21_of_the_recorded_state(make_coupled, sliding_push):
+    """Eq. 21 (x-y rows) against the records: a_T = x''_des + K_Tv (x'_des - x_o') +
+    K_Tp (x_des - x_o). The path is a constant point (x'_des = x''_des = 0) and the pushed object
+    moves (mu_g (m_o g + N) = 0.01 N < mu_c N = 0.025 N), so both gain terms are non-zero.
+    Same-step reading: a_cmd(t_k) uses the state at t_k; 1e-12 relative (a few multiply-adds)."""
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.01)
+    run = sliding_push(cs, v_tip=(0.03, 0.0, 0.0), dt=1e-3, t_end=0.05)
+    a = run.arrays
+    assert run.ok, run.status
+    g = Gains()
+    x_des = np.broadcast_to(cs.qo0[:2], a["x_des"].shape)
+    np.testing.assert_array_equal(a["x_des"], x_des)
+    expected = g.K_Tv * (0.0 - a["v_o"][:, :2]) + g.K_Tp * (x_des - a["q_o"][:, :2])
+    assert np.abs(expected).max() > 1e-3  # the object moves: the law is exercised
+    np.testing.assert_allclose(a["a_cmd"][:, :2], expected, rtol=1e-12, atol=1e-15)
+
+
 # ---------------------------------------------------------------------------- Eq. 11 option
 def test_paper_slip_kinematics_uses_G_identity_and_consistent_the_lever_arm(make_coupled):
     """Eq. 11 as printed takes the object's twist at its centre (G = I); 'consistent' moves it to
