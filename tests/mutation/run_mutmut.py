@@ -20,7 +20,7 @@ Install and run (docs/testing.md, "Mutation testing")::
 What it does:
 
 1. Counts every mutant of the core modules (mutmut generates them in a copy, ``count/``).
-2. Splits ``--total`` over the modules in proportion to their mutant counts (at least
+2. Splits ``--total`` over the core modules in proportion to their mutant counts (at least
    ``--min-per-module`` each, never more than a module has) and draws each module's sample with
    ``random.Random(SEED)`` from the sorted mutant names. Names depend only on the source, so
    the same commit and seed give the same sample.
@@ -270,6 +270,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tests", nargs="+", default=[],
                    help="test files added to the module's selection (e.g. to confirm that a "
                         "test outside the fast selection kills a survivor)")
+    p.add_argument("--collect", action="store_true",
+                   help="do not run: read the statuses of an earlier (or interrupted) run in OUT")
     p.add_argument("--worktree", action="store_true",
                    help="copy the working tree instead of HEAD (to check tests not yet committed)")
     a = p.parse_args(argv)
@@ -291,7 +293,10 @@ def main(argv: list[str] | None = None) -> int:
             p.error("--mutants needs exactly one module")
         samples = {modules[0]: sorted(a.mutants)}
     else:
-        names = count_mutants(out, modules, a.worktree)
+        # the split is always over every core module (plus any extra named), so a module's
+        # sample does not depend on which other modules this call runs
+        pool_modules = list(dict.fromkeys([*CORE, *modules]))
+        names = count_mutants(out, pool_modules, a.worktree)
         counts = {m: len(v) for m, v in names.items()}
         alloc = allocate(counts, a.total, a.min_per_module)
         samples = {}
@@ -301,12 +306,16 @@ def main(argv: list[str] | None = None) -> int:
             samples[m] = sorted(pool[: alloc[m]])
         (out / "counts.tsv").write_text(
             "module\tmutants\tsampled\n"
-            + "".join(f"{m}\t{counts[m]}\t{alloc[m]}\n" for m in modules), encoding="utf-8")
+            + "".join(f"{m}\t{counts[m]}\t{alloc[m]}\n" for m in pool_modules), encoding="utf-8")
         print("mutants per module:", counts, "sampled:", alloc, flush=True)
 
     table, rows_by_module = [], {}
     for m in modules:
-        rows = run_module(out, m, samples[m], a.children, a.worktree, a.tests)
+        if a.collect:
+            status = _results(out / f"work-{m}")
+            rows = {name: status.get(name, "not checked") for name in samples[m]}
+        else:
+            rows = run_module(out, m, samples[m], a.children, a.worktree, a.tests)
         rows_by_module[m] = rows
         table.append(summarise(m, rows))
         write_outputs(out, table, rows_by_module, commit, a.seed)
