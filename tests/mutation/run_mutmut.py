@@ -158,7 +158,11 @@ def _configure(work: Path, files: list[str], tests: list[str]) -> None:
 
 
 def _mm(work: Path, *args: str, log: str | None = None) -> str:
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    # PYTHONPATH: a test that starts `python -m softslip` in a child process must import the
+    # mutated copy too (the editable install points at the checkout); the child inherits
+    # mutmut's MUTANT_UNDER_TEST, so the mutant is active there as well
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+               PYTHONPATH=str(work / "mutants" / "src"))
     proc = subprocess.run([_mutmut(), *args], cwd=work, env=env, capture_output=True, text=True)
     if log:
         (work / log).write_text(proc.stdout + proc.stderr, encoding="utf-8")
