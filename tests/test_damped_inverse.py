@@ -148,3 +148,22 @@ def test_the_robust_controllers_task_inverse_is_the_pseudo_inverse_or_the_damped
     assert damped
     normal = np.linalg.solve(Js.T @ Js + 1e-4 * np.eye(3), Js.T)
     np.testing.assert_allclose(inv, normal, rtol=1e-9, atol=1e-12)
+
+
+def test_the_robust_controller_damps_and_counts_a_near_singular_tip_jacobian():
+    """Straight up, the paper's finger has a rank-2 J_t (s_min < 1e-12 < sigma_min): the robust
+    controller takes the damped inverse once per output, counts it once, and stays finite."""
+    from softslip.control import RobustSlipController
+    from softslip.models import model_path
+    from softslip.robot import load_finger
+
+    finger = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip")
+    ctrl = RobustSlipController(path=EllipsePath(), N_ini=0.05)
+    ctrl.bind(finger)
+    q, v = np.zeros(3), np.zeros(3)
+    terms = finger.compute(q, v, plane_z=0.02)
+    assert np.linalg.svd(terms.J_t, compute_uv=False)[-1] < 1e-12
+    out = ctrl.output(0.0, q, v, np.array([0.14, -0.08, 0.0]), np.zeros(3), terms, 0.02,
+                      (np.zeros(3), 0.007))
+    assert ctrl.n_damped == 1
+    assert np.all(np.isfinite(out.tau0))
