@@ -86,8 +86,9 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
                  "tests/test_simulator_branches.py", "tests/test_contact_layer.py",
                  "tests/control/test_robust_controller.py", _SLOW]),
     "finger": (["src/softslip/robot/finger.py"],
-               ["tests/robot", "tests/test_paper_defaults.py", "tests/test_damped_inverse.py",
-                "tests/test_users_meet.py"]),
+               ["tests/robot/test_closed_form_dynamics.py", "tests/robot/test_loader.py",
+                "tests/test_paper_defaults.py", "tests/test_damped_inverse.py",
+                "tests/test_users_meet.py", "tests/test_coupled_system.py"]),
     "system": (["src/softslip/system.py"],
                ["tests/test_coupled_system.py", "tests/test_contact_layer.py",
                 "tests/test_paper_defaults.py", "tests/test_simulator_branches.py",
@@ -152,6 +153,8 @@ def _configure(work: Path, files: list[str], tests: list[str]) -> None:
         f.write(f"pytest_add_cli_args_test_selection = {arr(tests)}\n")
         f.write('pytest_add_cli_args = ["-p", "no:cacheprovider", "-q"]\n')
         f.write("use_git_change_detection = false\n")
+        # tests find the URDFs next to them (tests/../models): mutmut runs them in mutants/
+        f.write('also_copy = ["models"]\n')
         # CPU limit per mutant (t_tests + 1 s) * 4 * 2: a mutant that loops forever costs
         # seconds, not mutmut's default (t + 1) * 30
         f.write("timeout_multiplier = 4.0\n")
