@@ -238,3 +238,17 @@ def test_system_rejects_bad_options(box, paper_finger):
         System(box, ground, paper_finger, None)
     with pytest.raises(ParameterError, match="drive"):
         Simulator(System(box, ground, paper_finger, tip))
+
+
+def test_max_dissipation_without_friction_capacity_falls_back_to_table_1s_wrench(make_coupled):
+    """With mu N = 0 (a frictionless band, or N = 0) there is no ellipsoid to project on: the
+    maximum-dissipation rule returns Table 1's stationary wrench f_bar itself, as floats, and
+    never asks the system for a solve (``run`` and ``split`` are not called)."""
+    system = make_coupled().system
+
+    def never(*args):
+        raise AssertionError("no solve is needed when mu N = 0")
+
+    f_bar = system._max_dissipation(never, never, (INC, STAT), ([3, -4, 0], [0, 0, 0]), 0,
+                                    0.01, 0.0)
+    assert f_bar.dtype == float and f_bar.tolist() == [3.0, -4.0, 0.0]
