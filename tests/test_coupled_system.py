@@ -252,3 +252,37 @@ def test_max_dissipation_without_friction_capacity_falls_back_to_table_1s_wrench
     f_bar = system._max_dissipation(never, never, (INC, STAT), ([3, -4, 0], [0, 0, 0]), 0,
                                     0.01, 0.0)
     assert f_bar.dtype == float and f_bar.tolist() == [3.0, -4.0, 0.0]
+
+
+def test_a_contact_at_exactly_zero_twist_is_stationary_whether_or_not_flagged_stuck(make_coupled):
+    """At zero relative velocity slippage has no direction (Eq. 5 divides by the twist), so a
+    contact whose twist is exactly zero is solved as stationary (Table 1), flagged stuck or not:
+    the two solves agree to round-off."""
+    cs = make_coupled()
+    n = cs.finger.n
+    args = (cs.q0, np.zeros(n), cs.qo0, np.zeros(3), np.zeros(n), np.zeros((n, 4)))
+    flagged = cs.system.solve(*args, (True, True))[0]
+    unflagged = cs.system.solve(*args, (False, False))[0]
+    assert unflagged.state_c != SLIP and unflagged.state_g != SLIP
+    assert (unflagged.state_c, unflagged.state_g) == (flagged.state_c, flagged.state_g)
+    for name in ("qdd", "qodd", "F_c", "F_g"):
+        np.testing.assert_allclose(getattr(unflagged, name), getattr(flagged, name),
+                                   rtol=1e-12, atol=1e-15)
+
+
+def test_a_ground_whose_lambda_comes_from_a_callable_solves_like_a_fixed_lambda(make_coupled,
+                                                                                sliding_push):
+    """Contact(lam_of=f) is the general form of lam (the tip's lambda_c depends on d); for the
+    ground, f() = lambda_g must give the same solve as lam = lambda_g, bit for bit."""
+    import dataclasses
+
+    from softslip.contact import Contact
+
+    cs = make_coupled(mu_g=0.01)
+    fixed = sliding_push.first_solve(cs)[0]
+    ground = Contact("ground", mu=0.01, lam_of=lambda: cs.obj.lambda_g)
+    system = System(cs.obj, ground, cs.finger, cs.tip_contact)
+    called = sliding_push.first_solve(dataclasses.replace(cs, system=system, ground=ground))[0]
+    assert called.lam_g == fixed.lam_g == cs.obj.lambda_g
+    for name in ("qdd", "qodd", "F_c", "F_g"):
+        np.testing.assert_array_equal(getattr(called, name), getattr(fixed, name))
