@@ -191,6 +191,7 @@ def test_both_stationary_same_step_is_regularised_and_resolved(make_coupled, rul
     # Table 1 then makes exactly one contact incipient, finite and on its surface
     (sol, modes, _), _, _ = _start_solve(cs, "same-step")
     assert sorted(modes) == [STAT, INC], modes
+    assert sol.regularised  # its first pass (both stationary) had to be regularised
     for arr in (sol.qdd, sol.qodd, sol.F_c, sol.F_g, sol.tau):
         assert np.all(np.isfinite(arr))
     B_inc = sol.B_c if modes[0] == INC else sol.B_g
