@@ -287,3 +287,17 @@ def test_a_ground_whose_lambda_comes_from_a_callable_solves_like_a_fixed_lambda(
     assert called.lam_g == fixed.lam_g == cs.obj.lambda_g
     for name in ("qdd", "qodd", "F_c", "F_g"):
         np.testing.assert_array_equal(getattr(called, name), getattr(fixed, name))
+
+
+def test_the_reported_joint_torques_satisfy_the_fingers_equation_of_motion(make_coupled,
+                                                                           sliding_push):
+    """Eq. 26's finger rows: M q'' + h = tau + J_c^T F_c (F_c: the wrench on the finger). The
+    torque a solve reports (and the records keep) is tau0 + K F_c of the same-step controller;
+    it must equal M q'' + h - J_c^T F_c from the finger terms, an independent route (1e-9
+    relative: round-off of the 4x4 solve, the rows are of order 0.1 N m)."""
+    cs = make_coupled(mu_g=0.01)
+    sol = sliding_push.first_solve(cs)[0]
+    t, n = sol.terms, cs.finger.n
+    assert np.abs(t.J[:, :n].T @ sol.F_c).max() > 1e-3  # the contact term matters
+    rhs = t.M[:n, :] @ sol.qdd + t.h[:n] - t.J[:, :n].T @ sol.F_c
+    np.testing.assert_allclose(sol.tau, rhs, rtol=1e-9, atol=1e-12)
