@@ -146,6 +146,9 @@ def test_object_alone_at_rest_is_stationary_with_its_weight(box):
     np.testing.assert_array_equal(sol.F_g[:3], 0.0)
     assert sol.F_g[3] == pytest.approx(box.mass * box.g, rel=1e-14)
     assert sol.B_g == 0.0
+    # no finger: no joint torques (n = 0, an empty vector like the other finger arrays) and no
+    # tip wrench
+    assert sol.tau.shape == (0,) and sol.F_c.tolist() == [0.0, 0.0, 0.0, 0.0]
 
 
 @pytest.mark.parametrize("v", [(0.1, 0.0, 0.0), (0.0, 0.0, -2.0), (0.03, -0.04, 1.5)])
