@@ -118,3 +118,24 @@ def test_locked_joint_reduces_the_model():
     with pytest.raises(ModelError, match="joint9"):
         load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip",
                     locked_joints={"joint9": 0.0})
+
+
+@pytest.mark.parametrize(
+    ("method", "args", "named"),
+    [
+        ("tip_jacobian_dot_times_v", (np.zeros(2), np.zeros(3)),
+         r"q_r must have length 3 \(joint angles\) for this finger"),
+        ("tip_jacobian_dot_times_v", (np.zeros(3), np.zeros(4)),
+         r"v_r must have length 3 \(joint velocities\) for this finger"),
+        ("tip_jacobian", (np.zeros(4),), r"q_r must have length 3 \(joint angles\)"),
+        ("tip_position", (np.zeros(2),), r"q_r must have length 3 \(joint angles\)"),
+    ],
+)
+def test_a_joint_vector_of_the_wrong_length_is_refused_naming_what_it_holds(method, args, named):
+    """The paper's finger has 3 joints: a vector of another length is refused with its name,
+    the length expected and what it holds, instead of a shape error deep in Pinocchio."""
+    from softslip.errors import ParameterError
+
+    finger = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip")
+    with pytest.raises(ParameterError, match=named):
+        getattr(finger, method)(*args)
