@@ -241,3 +241,39 @@ def test_reusing_the_grid_solve_for_the_first_stage_saves_solves_and_changes_not
     for key, arr in reused.arrays.items():
         np.testing.assert_array_equal(arr, again.arrays[key], err_msg=key)
     assert n_again - n_reused >= 0.5 * reused.n_steps, (n_reused, n_again)
+
+
+@pytest.mark.parametrize("reading", ["same-step", "delayed"])
+def test_the_solve_cache_changes_nothing(make_coupled, reading):
+    """The simulator keeps the last solve and reuses it when time, state, contact flags and the
+    controller's version match. With the delayed sensor the controller's output changes at
+    every step end (it bumps its version), so a kept solve is stale there. Either way the
+    records must be bit-identical to a simulator that keeps nothing."""
+    from softslip.control import Gains, LinePath
+    from softslip.simulator import InitialState
+
+    class KeepsNothing(Simulator):
+        @property
+        def _cache(self):
+            return None
+
+        @_cache.setter
+        def _cache(self, value):
+            pass
+
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.01)
+    xy = (float(cs.qo0[0]), float(cs.qo0[1]))
+    terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
+    v_r = np.linalg.solve(terms.J_t, np.array([0.03, 0.0, 0.0]))
+    x0 = InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(False, True))
+    runs = {}
+    for cls in (Simulator, KeepsNothing):
+        ctrl = SlipController(path=LinePath(xy, xy, 1.0), N_ini=cs.N_ini, gains=Gains(K_s=20.0),
+                              reading=reading)
+        run = cls(cs.system, ctrl).run(x0, 1e-3, 0.05)
+        assert run.ok, run.status
+        runs[cls] = run
+    if reading == "delayed":
+        assert ctrl.version >= 50  # one bump per step end
+    for key, arr in runs[Simulator].arrays.items():
+        np.testing.assert_array_equal(arr, runs[KeepsNothing].arrays[key], err_msg=key)
