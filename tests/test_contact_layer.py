@@ -335,3 +335,20 @@ def test_a_constant_torque_drive_commands_no_task():
     assert out.a.shape == (3,) and np.isnan(out.a).all()
     assert out.x_des.shape == (2,) and np.isnan(out.x_des).all()
     assert math.isnan(out.N_des)
+
+
+def test_the_object_alone_books_only_ground_friction_work(box):
+    """No finger: the energy integrals of the tip (torque work, tip friction work, damper work)
+    stay exactly zero, and the object's kinetic energy lost equals the ground friction work
+    (1e-9 relative: RK4 at dt = 1 ms on a smooth deceleration)."""
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.zeros(3), np.array([0.2, 0.0, 1.0]),
+                      stuck=(False, False))
+    run = Simulator(system, None).run(x0, 1e-3, 0.02)
+    assert run.ok, run.status
+    e = run.arrays["energy"]
+    assert not e[:, [0, 1, 3]].any()
+    v = run.arrays["v_o"]
+    ke = 0.5 * (box.mass * (v[:, 0] ** 2 + v[:, 1] ** 2) + box.I_o * v[:, 2] ** 2)
+    assert e[-1, 2] < -1e-3  # friction took energy out
+    np.testing.assert_allclose(ke - ke[0], e[:, 2], rtol=1e-9, atol=1e-12)

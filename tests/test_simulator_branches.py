@@ -277,3 +277,4 @@ def test_the_solve_cache_changes_nothing(make_coupled, reading):
         assert ctrl.version >= 50  # one bump per step end
     for key, arr in runs[Simulator].arrays.items():
         np.testing.assert_array_equal(arr, runs[KeepsNothing].arrays[key], err_msg=key)
+
