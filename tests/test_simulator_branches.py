@@ -278,3 +278,26 @@ def test_the_solve_cache_changes_nothing(make_coupled, reading):
     for key, arr in runs[Simulator].arrays.items():
         np.testing.assert_array_equal(arr, runs[KeepsNothing].arrays[key], err_msg=key)
 
+
+
+def test_the_records_hold_the_state_and_eq23_of_the_recorded_slip():
+    """paper-s1 for 0.2 s: the recorded joint velocities are the time derivative of the recorded
+    joint angles (central differences: error O(dt^2 q''') ~ 1e-6 rad/s here, bound 1e-3 of the
+    largest |q'|), and delta_s is Eq. 23 of the recorded slip twist and lambda_c, to round-off."""
+    from softslip.build import build
+    from softslip.scenario import load_scenario
+
+    s = build(load_scenario("paper-s1").with_overrides({"sim.t_end": 0.2}))
+    run = Simulator(s.system, s.controller).run(s.x0, s.dt, s.t_end)
+    assert run.ok, run.status
+    a = run.arrays
+    n = s.system.finger.n
+    q, v, dt = a["q"][:, :n], a["v"][:, :n], float(a["t"][1] - a["t"][0])
+    fd = (q[2:] - q[:-2]) / (2.0 * dt)
+    assert np.abs(v).max() > 1e-3
+    np.testing.assert_allclose(v[1:-1], fd, rtol=0, atol=1e-3 * np.abs(v).max())
+    s_c, lam = a["s_c"], a["lam_c"]
+    spin = np.abs(lam * s_c[:, 2])
+    assert spin.max() > 1e-6  # the spin term of Eq. 23 is exercised
+    eq23 = np.sqrt(s_c[:, 0] ** 2 + s_c[:, 1] ** 2 + (lam * s_c[:, 2]) ** 2)
+    np.testing.assert_allclose(a["delta_s"], eq23, rtol=1e-12, atol=1e-15)
