@@ -94,10 +94,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
                 "tests/test_paper_defaults.py", "tests/test_simulator_branches.py",
                 "tests/test_guards.py", "tests/test_slide.py"]),
     # the simulator's own tests (branches, stops, the slide closed forms, the contact layer's
-    # stick/slip runs); a mutant of the step path is reached by every one of them
+    # stick/slip runs) and paper-s2's friction band (the only run that crosses a band edge)
     "simulator": (["src/softslip/simulator.py"],
                   ["tests/test_simulator_branches.py", "tests/test_guards.py",
-                   "tests/test_slide.py", "tests/test_contact_layer.py"]),
+                   "tests/test_slide.py", "tests/test_contact_layer.py",
+                   "tests/test_paper_s2_band.py"]),
     # not in issue 16's list of core modules; run it by name
     "guards": (["src/softslip/guards.py"],
                ["tests/test_guards.py", "tests/test_simulator_branches.py"]),
