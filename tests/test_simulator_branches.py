@@ -20,6 +20,7 @@ import pytest
 from softslip import simulator as simulator_module
 from softslip.contact import Contact, ContactState
 from softslip.control import Gains, LinePath, SlipController
+from softslip.errors import ParameterError
 from softslip.simulator import R_BOTTOM_OUT, InitialState, Simulator, _Stop
 from softslip.system import System
 
@@ -301,3 +302,27 @@ def test_the_records_hold_the_state_and_eq23_of_the_recorded_slip():
     assert spin.max() > 1e-6  # the spin term of Eq. 23 is exercised
     eq23 = np.sqrt(s_c[:, 0] ** 2 + s_c[:, 1] ** 2 + (lam * s_c[:, 2]) ** 2)
     np.testing.assert_allclose(a["delta_s"], eq23, rtol=1e-12, atol=1e-15)
+    for key in ("lam_c", "s_c", "delta_s", "q", "v", "F_c", "tau"):
+        assert a[key].dtype == np.float64, key
+
+
+def test_a_step_longer_than_the_run_is_refused_naming_both(box):
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.zeros(3), np.zeros(3), stuck=(False, True))
+    with pytest.raises(ParameterError, match=r"dt = 0\.1 s must not exceed t_end = 0\.05 s"):
+        Simulator(system, None).run(x0, 0.1, 0.05)
+
+
+def test_a_contact_declared_stuck_at_the_start_starts_at_zero_slip(box):
+    """InitialState.stuck = (.., True): the object's ground contact is stuck, so the start state is
+    projected onto zero object twist (the plastic impulse of the stick projection) whatever v_o
+    it was given; not stuck, the object keeps its v_o and slides."""
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    v_o = np.array([0.2, 0.0, 1.0])
+    stuck = Simulator(system, None).run(
+        InitialState(np.zeros(0), np.zeros(0), np.zeros(3), v_o, stuck=(False, True)), 1e-3, 0.01)
+    free = Simulator(system, None).run(
+        InitialState(np.zeros(0), np.zeros(0), np.zeros(3), v_o, stuck=(False, False)), 1e-3, 0.01)
+    assert stuck.ok and free.ok
+    np.testing.assert_array_equal(stuck.arrays["v_o"][0], 0.0)
+    np.testing.assert_array_equal(free.arrays["v_o"][0], v_o)
