@@ -326,3 +326,14 @@ def test_a_contact_declared_stuck_at_the_start_starts_at_zero_slip(box):
     assert stuck.ok and free.ok
     np.testing.assert_array_equal(stuck.arrays["v_o"][0], 0.0)
     np.testing.assert_array_equal(free.arrays["v_o"][0], v_o)
+
+
+def test_a_run_with_a_progress_bar_is_the_run_without_one(box):
+    """progress=True only draws a bar (tqdm, on stderr): the records are bit-identical."""
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.zeros(3), np.array([0.2, 0.0, 1.0]),
+                      stuck=(False, False))
+    with_bar = Simulator(system, None).run(x0, 1e-3, 0.01, progress=True)
+    without = Simulator(system, None).run(x0, 1e-3, 0.01)
+    for key, arr in without.arrays.items():
+        np.testing.assert_array_equal(with_bar.arrays[key], arr, err_msg=key)
