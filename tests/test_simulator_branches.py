@@ -337,3 +337,9 @@ def test_a_run_with_a_progress_bar_is_the_run_without_one(box):
     without = Simulator(system, None).run(x0, 1e-3, 0.01)
     for key, arr in without.arrays.items():
         np.testing.assert_array_equal(with_bar.arrays[key], arr, err_msg=key)
+
+
+def test_a_finger_without_a_drive_is_refused(make_coupled):
+    """A finger needs joint torques from somewhere: Simulator names what is missing."""
+    with pytest.raises(ParameterError, match="a system with a finger needs a drive"):
+        Simulator(make_coupled().system, None)
