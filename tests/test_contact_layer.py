@@ -146,6 +146,9 @@ def test_object_alone_at_rest_is_stationary_with_its_weight(box):
     np.testing.assert_array_equal(sol.F_g[:3], 0.0)
     assert sol.F_g[3] == pytest.approx(box.mass * box.g, rel=1e-14)
     assert sol.B_g == 0.0
+    # no finger: no joint torques (n = 0, an empty vector like the other finger arrays) and no
+    # tip wrench
+    assert sol.tau.shape == (0,) and sol.F_c.tolist() == [0.0, 0.0, 0.0, 0.0]
 
 
 @pytest.mark.parametrize("v", [(0.1, 0.0, 0.0), (0.0, 0.0, -2.0), (0.03, -0.04, 1.5)])
@@ -303,3 +306,49 @@ def test_static_torque_push_just_outside_the_ground_surface_slides_the_ground(ma
     assert 1.0 < stat.B_g < 1.05 and stat.B_c < 0.5, (stat.B_g, stat.B_c)
     assert modes[1] == INC, (modes, sol.B_c, sol.B_g)
     assert sol.B_g == pytest.approx(1.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("mu", [-0.1, math.nan, math.inf])
+def test_a_ground_region_with_a_bad_mu_is_refused_naming_it(mu):
+    """Eq. 28's band needs a friction coefficient mu >= 0 (0: frictionless band is allowed)."""
+    assert FrictionRegion(0.0, 1.0, 0.0).mu == 0.0
+    with pytest.raises(ParameterError, match=r"ground region mu must be a finite number >= 0"):
+        FrictionRegion(0.0, 1.0, mu)
+
+
+def test_the_incipient_row_of_a_zero_stationary_wrench_is_refused():
+    """Table 1's incipient row divides by |f_bar|: with no stationary wrench there is no slip
+    direction, and the law says so instead of returning NaN."""
+    law = EllipsoidLaw()
+    row = law.incipient(np.array([3.0, 4.0, 0.0]), 0.5, 0.01)
+    assert (row.beta_1, row.beta_21) == (0.0, 1.0)
+    assert row.beta_22 == pytest.approx([-0.3, -0.4, 0.0], rel=1e-12)  # -mu f / |f|, |f| = 5
+    with pytest.raises(ParameterError, match="incipient-slip row needs a non-zero stationary"):
+        law.incipient(np.zeros(3), 0.5, 0.01)
+
+
+def test_a_constant_torque_drive_commands_no_task():
+    """Open loop: tau = tau0 exactly (K = 0), and the task quantities a, x_des and N_des are
+    undefined, i.e. float NaN, not a placeholder of another type."""
+    out = ConstantTorque([0.1, -0.2, 0.3]).output(0.0, None, None, None, None, None, 0.0, None)
+    assert out.tau0.tolist() == [0.1, -0.2, 0.3] and not out.K.any() and out.K.shape == (3, 4)
+    assert out.a.shape == (3,) and np.isnan(out.a).all()
+    assert out.x_des.shape == (2,) and np.isnan(out.x_des).all()
+    assert math.isnan(out.N_des)
+
+
+def test_the_object_alone_books_only_ground_friction_work(box):
+    """No finger: the energy integrals of the tip (torque work, tip friction work, damper work)
+    stay exactly zero, and the object's kinetic energy lost equals the ground friction work
+    (1e-9 relative: RK4 at dt = 1 ms on a smooth deceleration)."""
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.zeros(3), np.array([0.2, 0.0, 1.0]),
+                      stuck=(False, False))
+    run = Simulator(system, None).run(x0, 1e-3, 0.02)
+    assert run.ok, run.status
+    e = run.arrays["energy"]
+    assert not e[:, [0, 1, 3]].any()
+    v = run.arrays["v_o"]
+    ke = 0.5 * (box.mass * (v[:, 0] ** 2 + v[:, 1] ** 2) + box.I_o * v[:, 2] ** 2)
+    assert e[-1, 2] < -1e-3  # friction took energy out
+    np.testing.assert_allclose(ke - ke[0], e[:, 2], rtol=1e-9, atol=1e-12)

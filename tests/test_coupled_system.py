@@ -191,6 +191,7 @@ def test_both_stationary_same_step_is_regularised_and_resolved(make_coupled, rul
     # Table 1 then makes exactly one contact incipient, finite and on its surface
     (sol, modes, _), _, _ = _start_solve(cs, "same-step")
     assert sorted(modes) == [STAT, INC], modes
+    assert sol.regularised  # its first pass (both stationary) had to be regularised
     for arr in (sol.qdd, sol.qodd, sol.F_c, sol.F_g, sol.tau):
         assert np.all(np.isfinite(arr))
     B_inc = sol.B_c if modes[0] == INC else sol.B_g
@@ -238,3 +239,65 @@ def test_system_rejects_bad_options(box, paper_finger):
         System(box, ground, paper_finger, None)
     with pytest.raises(ParameterError, match="drive"):
         Simulator(System(box, ground, paper_finger, tip))
+
+
+def test_max_dissipation_without_friction_capacity_falls_back_to_table_1s_wrench(make_coupled):
+    """With mu N = 0 (a frictionless band, or N = 0) there is no ellipsoid to project on: the
+    maximum-dissipation rule returns Table 1's stationary wrench f_bar itself, as floats, and
+    never asks the system for a solve (``run`` and ``split`` are not called)."""
+    system = make_coupled().system
+
+    def never(*args):
+        raise AssertionError("no solve is needed when mu N = 0")
+
+    f_bar = system._max_dissipation(never, never, (INC, STAT), ([3, -4, 0], [0, 0, 0]), 0,
+                                    0.01, 0.0)
+    assert f_bar.dtype == float and f_bar.tolist() == [3.0, -4.0, 0.0]
+
+
+def test_a_contact_at_exactly_zero_twist_is_stationary_whether_or_not_flagged_stuck(make_coupled):
+    """At zero relative velocity slippage has no direction (Eq. 5 divides by the twist), so a
+    contact whose twist is exactly zero is solved as stationary (Table 1), flagged stuck or not:
+    the two solves agree to round-off."""
+    cs = make_coupled()
+    n = cs.finger.n
+    args = (cs.q0, np.zeros(n), cs.qo0, np.zeros(3), np.zeros(n), np.zeros((n, 4)))
+    flagged = cs.system.solve(*args, (True, True))[0]
+    unflagged = cs.system.solve(*args, (False, False))[0]
+    assert unflagged.state_c != SLIP and unflagged.state_g != SLIP
+    assert (unflagged.state_c, unflagged.state_g) == (flagged.state_c, flagged.state_g)
+    for name in ("qdd", "qodd", "F_c", "F_g"):
+        np.testing.assert_allclose(getattr(unflagged, name), getattr(flagged, name),
+                                   rtol=1e-12, atol=1e-15)
+
+
+def test_a_ground_whose_lambda_comes_from_a_callable_solves_like_a_fixed_lambda(make_coupled,
+                                                                                sliding_push):
+    """Contact(lam_of=f) is the general form of lam (the tip's lambda_c depends on d); for the
+    ground, f() = lambda_g must give the same solve as lam = lambda_g, bit for bit."""
+    import dataclasses
+
+    from softslip.contact import Contact
+
+    cs = make_coupled(mu_g=0.01)
+    fixed = sliding_push.first_solve(cs)[0]
+    ground = Contact("ground", mu=0.01, lam_of=lambda: cs.obj.lambda_g)
+    system = System(cs.obj, ground, cs.finger, cs.tip_contact)
+    called = sliding_push.first_solve(dataclasses.replace(cs, system=system, ground=ground))[0]
+    assert called.lam_g == fixed.lam_g == cs.obj.lambda_g
+    for name in ("qdd", "qodd", "F_c", "F_g"):
+        np.testing.assert_array_equal(getattr(called, name), getattr(fixed, name))
+
+
+def test_the_reported_joint_torques_satisfy_the_fingers_equation_of_motion(make_coupled,
+                                                                           sliding_push):
+    """Eq. 26's finger rows: M q'' + h = tau + J_c^T F_c (F_c: the wrench on the finger). The
+    torque a solve reports (and the records keep) is tau0 + K F_c of the same-step controller;
+    it must equal M q'' + h - J_c^T F_c from the finger terms, an independent route (1e-9
+    relative: round-off of the 4x4 solve, the rows are of order 0.1 N m)."""
+    cs = make_coupled(mu_g=0.01)
+    sol = sliding_push.first_solve(cs)[0]
+    t, n = sol.terms, cs.finger.n
+    assert np.abs(t.J[:, :n].T @ sol.F_c).max() > 1e-3  # the contact term matters
+    rhs = t.M[:n, :] @ sol.qdd + t.h[:n] - t.J[:, :n].T @ sol.F_c
+    np.testing.assert_allclose(sol.tau, rhs, rtol=1e-9, atol=1e-12)

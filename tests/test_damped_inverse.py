@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from softslip.control import EllipsePath, SlipController
 
@@ -73,3 +74,96 @@ def test_a_redundant_finger_meets_the_task_and_keeps_its_posture_in_the_null_spa
     # at the posture target and at rest only the minimum-norm task solution is left
     qdd0 = ctrl._damped_qdd(J, rhs, np.zeros(n), np.zeros(n))
     np.testing.assert_allclose(qdd0, min_norm, rtol=1e-10, atol=1e-12)
+
+
+def test_the_quick_conditioning_test_never_overstates_sigma_min_and_is_tight_when_it_can_be():
+    """``_sigma_min_at_least(J, s)`` uses sigma_3 >= 2 |det J| / |J|_F^2 (docstring).
+
+    The bound is exact up to 1 + sigma_3^2 / (2 sigma_1^2) when sigma_1 = sigma_2, so for
+    J = R1 diag(1, 1, s3) R2 (random rotations, s3 = 1e-2):
+    * sigma_min 0.1 % above s3: the true answer is "no", and the quick test must not say yes;
+    * sigma_min 0.1 % below s3: 2 s3 / (2 + s3^2) = s3 (1 - 5e-5) > sigma_min, so the quick
+      test is conclusive and says yes (the exact inverse is taken without an SVD).
+    """
+    from softslip.control.controller import _sigma_min_at_least
+
+    s3 = 1e-2
+    for seed in range(20):
+        J = _rotation(10 + seed) @ np.diag([1.0, 1.0, s3]) @ _rotation(50 + seed).T
+        assert np.linalg.svd(J, compute_uv=False)[-1] == pytest.approx(s3, rel=1e-12)
+        assert not _sigma_min_at_least(J, s3 * 1.001)
+        assert _sigma_min_at_least(J, s3 * 0.999)
+
+
+def test_a_controller_with_its_own_model_keeps_it_when_bound_to_another_plant():
+    """Model mismatch (robustness studies): the controller computes with its own finger model.
+
+    Bound to a perturbed plant, a controller that holds the nominal model keeps it; it reads
+    the plant only through the measured terms (tip height and its rate). Its feedforward torque
+    M q'' + h then differs from the one a controller of the plant's own model commands from the
+    same measurement (the links differ by 7-10 %, so by far more than round-off: > 1 %).
+    """
+    from softslip.models import model_path
+    from softslip.robot import load_finger
+    from softslip.robot.perturb import perturb_finger
+    from softslip.tip import SoftTip
+
+    nominal = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip",
+                          tip=SoftTip())
+    plant = perturb_finger(nominal, [1.08, 0.93, 1.06], [0.9, 1.1, 0.92])
+    q, v = np.array([0.3, 0.5, 1.8]), np.array([0.05, -0.1, 0.2])
+    terms = plant.compute(q, v, 0.0164, -1e-4)
+    slip = (np.array([1e-3, -2e-3, 0.1]), 0.007)
+    q_o, v_o = np.array([0.0, 0.001, 0.0]), np.array([0.01, 0.0, 0.0])
+    own = _controller(model=nominal)
+    own.bind(plant)
+    assert own.model is nominal
+    plant_ctrl = _controller()
+    plant_ctrl.bind(plant)
+    assert plant_ctrl.model is plant
+    out = own.output(0.1, q, v, q_o, v_o, terms, 0.02, slip)
+    out_plant = plant_ctrl.output(0.1, q, v, q_o, v_o, terms, 0.02, slip)
+    assert np.abs(out_plant.tau0 - out.tau0).max() > 1e-2 * np.abs(out.tau0).max()
+
+
+def test_the_robust_controllers_task_inverse_is_the_pseudo_inverse_or_the_damped_one():
+    """robust._task_inverse against independent formulas (numpy's pinv, the normal equations):
+
+    * 3 joints, well conditioned: None (the caller solves exactly), not damped;
+    * 2 or 5 joints, well conditioned: the Moore-Penrose pseudo-inverse (pinv), not damped;
+    * 3 joints with s_min = 1e-4 < sigma_min = 1e-3: (J^T J + rho^2 I)^-1 J^T, damped.
+    """
+    from softslip.control.robust import _task_inverse
+
+    rng = np.random.default_rng(7)
+    J3 = _rotation(3) @ np.diag([0.3, 0.2, 0.05]) @ _rotation(4).T
+    assert _task_inverse(J3, 1e-3, 1e-2) == (None, False)
+    for n in (2, 5):
+        J = rng.normal(size=(3, n)) * 0.2
+        inv, damped = _task_inverse(J, 1e-3, 1e-2)
+        assert not damped
+        np.testing.assert_allclose(inv, np.linalg.pinv(J), rtol=1e-10, atol=1e-12)
+    Js = _rotation(5) @ np.diag([0.3, 0.2, 1e-4]) @ _rotation(6).T
+    inv, damped = _task_inverse(Js, 1e-3, 1e-2)
+    assert damped
+    normal = np.linalg.solve(Js.T @ Js + 1e-4 * np.eye(3), Js.T)
+    np.testing.assert_allclose(inv, normal, rtol=1e-9, atol=1e-12)
+
+
+def test_the_robust_controller_damps_and_counts_a_near_singular_tip_jacobian():
+    """Straight up, the paper's finger has a rank-2 J_t (s_min < 1e-12 < sigma_min): the robust
+    controller takes the damped inverse once per output, counts it once, and stays finite."""
+    from softslip.control import RobustSlipController
+    from softslip.models import model_path
+    from softslip.robot import load_finger
+
+    finger = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip")
+    ctrl = RobustSlipController(path=EllipsePath(), N_ini=0.05)
+    ctrl.bind(finger)
+    q, v = np.zeros(3), np.zeros(3)
+    terms = finger.compute(q, v, plane_z=0.02)
+    assert np.linalg.svd(terms.J_t, compute_uv=False)[-1] < 1e-12
+    out = ctrl.output(0.0, q, v, np.array([0.14, -0.08, 0.0]), np.zeros(3), terms, 0.02,
+                      (np.zeros(3), 0.007))
+    assert ctrl.n_damped == 1
+    assert np.all(np.isfinite(out.tau0))

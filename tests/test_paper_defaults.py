@@ -9,12 +9,14 @@ plant perturbation's mass and inertia scaling against closed forms.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
 from softslip.build import build
 from softslip.control import Gains
+from softslip.errors import ParameterError
 from softslip.limit_surface import lambda_c_ratio
 from softslip.models import model_path
 from softslip.planar_object import load_object
@@ -105,6 +107,23 @@ def test_N_des_is_N_ini_plus_K_s_times_the_running_maximum_of_delta_s(make_coupl
     np.testing.assert_allclose(a["N_des"], cs.N_ini + K_s * Phi, rtol=1e-12, atol=1e-15)
 
 
+def test_the_recorded_task_acceleration_is_eq21_of_the_recorded_state(make_coupled, sliding_push):
+    """Eq. 21 (x-y rows) against the records: a_T = x''_des + K_Tv (x'_des - x_o') +
+    K_Tp (x_des - x_o). The path is a constant point (x'_des = x''_des = 0) and the pushed object
+    moves (mu_g (m_o g + N) = 0.01 N < mu_c N = 0.025 N), so both gain terms are non-zero.
+    Same-step reading: a_cmd(t_k) uses the state at t_k; 1e-12 relative (a few multiply-adds)."""
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.01)
+    run = sliding_push(cs, v_tip=(0.03, 0.0, 0.0), dt=1e-3, t_end=0.05)
+    a = run.arrays
+    assert run.ok, run.status
+    g = Gains()
+    x_des = np.broadcast_to(cs.qo0[:2], a["x_des"].shape)
+    np.testing.assert_array_equal(a["x_des"], x_des)
+    expected = g.K_Tv * (0.0 - a["v_o"][:, :2]) + g.K_Tp * (x_des - a["q_o"][:, :2])
+    assert np.abs(expected).max() > 1e-3  # the object moves: the law is exercised
+    np.testing.assert_allclose(a["a_cmd"][:, :2], expected, rtol=1e-12, atol=1e-15)
+
+
 # ---------------------------------------------------------------------------- Eq. 11 option
 def test_paper_slip_kinematics_uses_G_identity_and_consistent_the_lever_arm(make_coupled):
     """Eq. 11 as printed takes the object's twist at its centre (G = I); 'consistent' moves it to
@@ -165,6 +184,25 @@ def test_a_perturbed_finger_keeps_its_locked_joints_and_base_pose():
     assert pert.n == finger.n == 2
     assert pert.locked_joints == {"joint1": 0.4}
     assert tuple(pert.base_xyz) == tuple(finger.base_xyz)
+
+
+@pytest.mark.parametrize(
+    ("length_scale", "mass_scale", "named"),
+    [
+        ([1.0, 1.0], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([1.0, 0.0, 1.0], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([1.0, 1.0, -0.5], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([math.nan, 1.0, 1.0], [1.0, 1.0, 1.0], "link_length_scale must be 3 finite numbers > 0"),
+        ([1.0, 1.0, 1.0], [1.0, 1.0, 0.0], "link_mass_scale must be 3 finite numbers > 0"),
+        ([1.0, 1.0, 1.0], [1.0, math.inf, 1.0], "link_mass_scale must be 3 finite numbers > 0"),
+    ],
+)
+def test_a_perturbation_scale_that_is_not_a_positive_number_per_link_is_refused(
+        length_scale, mass_scale, named):
+    """A link of zero or negative length or mass is no plant; one scale per moving link."""
+    finger = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip")
+    with pytest.raises(ParameterError, match=re.escape(named)):
+        perturb_finger(finger, length_scale, mass_scale)
 
 
 def test_object_mass_scale_scales_the_box_mass_and_its_yaw_inertia():

@@ -20,6 +20,7 @@ import pytest
 from softslip import simulator as simulator_module
 from softslip.contact import Contact, ContactState
 from softslip.control import Gains, LinePath, SlipController
+from softslip.errors import ParameterError
 from softslip.simulator import R_BOTTOM_OUT, InitialState, Simulator, _Stop
 from softslip.system import System
 
@@ -241,3 +242,104 @@ def test_reusing_the_grid_solve_for_the_first_stage_saves_solves_and_changes_not
     for key, arr in reused.arrays.items():
         np.testing.assert_array_equal(arr, again.arrays[key], err_msg=key)
     assert n_again - n_reused >= 0.5 * reused.n_steps, (n_reused, n_again)
+
+
+@pytest.mark.parametrize("reading", ["same-step", "delayed"])
+def test_the_solve_cache_changes_nothing(make_coupled, reading):
+    """The simulator keeps the last solve and reuses it when time, state, contact flags and the
+    controller's version match. With the delayed sensor the controller's output changes at
+    every step end (it bumps its version), so a kept solve is stale there. Either way the
+    records must be bit-identical to a simulator that keeps nothing."""
+    from softslip.control import Gains, LinePath
+    from softslip.simulator import InitialState
+
+    class KeepsNothing(Simulator):
+        @property
+        def _cache(self):
+            return None
+
+        @_cache.setter
+        def _cache(self, value):
+            pass
+
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.01)
+    xy = (float(cs.qo0[0]), float(cs.qo0[1]))
+    terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
+    v_r = np.linalg.solve(terms.J_t, np.array([0.03, 0.0, 0.0]))
+    x0 = InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(False, True))
+    runs = {}
+    for cls in (Simulator, KeepsNothing):
+        ctrl = SlipController(path=LinePath(xy, xy, 1.0), N_ini=cs.N_ini, gains=Gains(K_s=20.0),
+                              reading=reading)
+        run = cls(cs.system, ctrl).run(x0, 1e-3, 0.05)
+        assert run.ok, run.status
+        runs[cls] = run
+    if reading == "delayed":
+        assert ctrl.version >= 50  # one bump per step end
+    for key, arr in runs[Simulator].arrays.items():
+        np.testing.assert_array_equal(arr, runs[KeepsNothing].arrays[key], err_msg=key)
+
+
+
+def test_the_records_hold_the_state_and_eq23_of_the_recorded_slip():
+    """paper-s1 for 0.2 s: the recorded joint velocities are the time derivative of the recorded
+    joint angles (central differences: error O(dt^2 q''') ~ 1e-6 rad/s here, bound 1e-3 of the
+    largest |q'|), and delta_s is Eq. 23 of the recorded slip twist and lambda_c, to round-off."""
+    from softslip.build import build
+    from softslip.scenario import load_scenario
+
+    s = build(load_scenario("paper-s1").with_overrides({"sim.t_end": 0.2}))
+    run = Simulator(s.system, s.controller).run(s.x0, s.dt, s.t_end)
+    assert run.ok, run.status
+    a = run.arrays
+    n = s.system.finger.n
+    q, v, dt = a["q"][:, :n], a["v"][:, :n], float(a["t"][1] - a["t"][0])
+    fd = (q[2:] - q[:-2]) / (2.0 * dt)
+    assert np.abs(v).max() > 1e-3
+    np.testing.assert_allclose(v[1:-1], fd, rtol=0, atol=1e-3 * np.abs(v).max())
+    s_c, lam = a["s_c"], a["lam_c"]
+    spin = np.abs(lam * s_c[:, 2])
+    assert spin.max() > 1e-6  # the spin term of Eq. 23 is exercised
+    eq23 = np.sqrt(s_c[:, 0] ** 2 + s_c[:, 1] ** 2 + (lam * s_c[:, 2]) ** 2)
+    np.testing.assert_allclose(a["delta_s"], eq23, rtol=1e-12, atol=1e-15)
+    for key in ("lam_c", "s_c", "delta_s", "q", "v", "F_c", "tau"):
+        assert a[key].dtype == np.float64, key
+
+
+def test_a_step_longer_than_the_run_is_refused_naming_both(box):
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.zeros(3), np.zeros(3), stuck=(False, True))
+    with pytest.raises(ParameterError, match=r"dt = 0\.1 s must not exceed t_end = 0\.05 s"):
+        Simulator(system, None).run(x0, 0.1, 0.05)
+
+
+def test_a_contact_declared_stuck_at_the_start_starts_at_zero_slip(box):
+    """InitialState.stuck = (.., True): the object's ground contact is stuck, so the start state is
+    projected onto zero object twist (the plastic impulse of the stick projection) whatever v_o
+    it was given; not stuck, the object keeps its v_o and slides."""
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    v_o = np.array([0.2, 0.0, 1.0])
+    stuck = Simulator(system, None).run(
+        InitialState(np.zeros(0), np.zeros(0), np.zeros(3), v_o, stuck=(False, True)), 1e-3, 0.01)
+    free = Simulator(system, None).run(
+        InitialState(np.zeros(0), np.zeros(0), np.zeros(3), v_o, stuck=(False, False)), 1e-3, 0.01)
+    assert stuck.ok and free.ok
+    np.testing.assert_array_equal(stuck.arrays["v_o"][0], 0.0)
+    np.testing.assert_array_equal(free.arrays["v_o"][0], v_o)
+
+
+def test_a_run_with_a_progress_bar_is_the_run_without_one(box):
+    """progress=True only draws a bar (tqdm, on stderr): the records are bit-identical."""
+    system = System(box, Contact("ground", mu=0.3, lam=box.lambda_g))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.zeros(3), np.array([0.2, 0.0, 1.0]),
+                      stuck=(False, False))
+    with_bar = Simulator(system, None).run(x0, 1e-3, 0.01, progress=True)
+    without = Simulator(system, None).run(x0, 1e-3, 0.01)
+    for key, arr in without.arrays.items():
+        np.testing.assert_array_equal(with_bar.arrays[key], arr, err_msg=key)
+
+
+def test_a_finger_without_a_drive_is_refused(make_coupled):
+    """A finger needs joint torques from somewhere: Simulator names what is missing."""
+    with pytest.raises(ParameterError, match="a system with a finger needs a drive"):
+        Simulator(make_coupled().system, None)
