@@ -251,7 +251,7 @@ def test_max_dissipation_without_friction_capacity_falls_back_to_table_1s_wrench
         raise AssertionError("no solve is needed when mu N = 0")
 
     f_bar = system._max_dissipation(never, never, (INC, STAT), ([3, -4, 0], [0, 0, 0]), 0,
-                                    0.01, 0.0)
+                                    0.01, 0.5, 0.0, system.tip.law)
     assert f_bar.dtype == float and f_bar.tolist() == [3.0, -4.0, 0.0]
 
 

@@ -77,22 +77,27 @@ def test_a_redundant_finger_meets_the_task_and_keeps_its_posture_in_the_null_spa
 
 
 def test_the_quick_conditioning_test_never_overstates_sigma_min_and_is_tight_when_it_can_be():
-    """``_sigma_min_at_least(J, s)`` uses sigma_3 >= 2 |det J| / |J|_F^2 (docstring).
+    """``softslip._kernels.exact_torque`` takes the exact inverse only when
+    sigma_3 >= 2 |det J_t| / |J_t|_F^2 proves sigma_3 >= sigma_min (docstring).
 
     The bound is exact up to 1 + sigma_3^2 / (2 sigma_1^2) when sigma_1 = sigma_2, so for
     J = R1 diag(1, 1, s3) R2 (random rotations, s3 = 1e-2):
     * sigma_min 0.1 % above s3: the true answer is "no", and the quick test must not say yes;
     * sigma_min 0.1 % below s3: 2 s3 / (2 + s3^2) = s3 (1 - 5e-5) > sigma_min, so the quick
-      test is conclusive and says yes (the exact inverse is taken without an SVD).
+      test is conclusive and says yes, and then q_r'' solves J_t q_r'' = rhs.
     """
-    from softslip.control.controller import _sigma_min_at_least
+    from softslip import _kernels
 
     s3 = 1e-2
+    rhs = np.array([0.3, -0.2, 0.1])
+    M, h, Jc = np.eye(4), np.zeros(4), np.zeros((4, 4))
+    qdd, W, tau_ff, K = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty((3, 4))
     for seed in range(20):
         J = _rotation(10 + seed) @ np.diag([1.0, 1.0, s3]) @ _rotation(50 + seed).T
         assert np.linalg.svd(J, compute_uv=False)[-1] == pytest.approx(s3, rel=1e-12)
-        assert not _sigma_min_at_least(J, s3 * 1.001)
-        assert _sigma_min_at_least(J, s3 * 0.999)
+        assert not _kernels.exact_torque(J, rhs, M, h, Jc, s3 * 1.001, qdd, W, tau_ff, K)
+        assert _kernels.exact_torque(J, rhs, M, h, Jc, s3 * 0.999, qdd, W, tau_ff, K)
+        np.testing.assert_allclose(J @ qdd, rhs, rtol=0, atol=1e-9)
 
 
 def test_a_controller_with_its_own_model_keeps_it_when_bound_to_another_plant():
