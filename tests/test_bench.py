@@ -58,3 +58,28 @@ def test_cli_bench_writes_json(tmp_path, monkeypatch: pytest.MonkeyPatch, capsys
     assert data["mujoco"] == "MuJoCo twin not installed"
     assert "OPENBLAS_CORETYPE" in data["machine"]
     assert "MuJoCo twin not installed" in capsys.readouterr().out
+
+
+def test_the_friction_law_table_times_every_registered_law_at_each_contact(monkeypatch) -> None:
+    """Each law at each contact is one timed run of the same scenario; the ratio is the run's
+    us/step over the ellipsoid's at that contact; every law runs to status ok."""
+    from softslip.contact import law_names
+
+    short = bench._scenario
+
+    def first_60_ms(name, overrides=None):
+        return short(name, {**(overrides or {}), "sim.t_end": 0.06})
+
+    monkeypatch.setattr(bench, "_scenario", first_60_ms)
+    rows = bench.time_laws(repeat=1)
+    assert [(r["where"], r["law"]) for r in rows] == [
+        (w, law) for w in ("tip", "ground") for law in law_names()
+    ]
+    for r in rows:
+        assert r["status"] == "ok" and r["solves_per_step"] >= 1.0
+        ell = next(e for e in rows if e["where"] == r["where"] and e["law"] == "ellipsoid")
+        assert math.isclose(r["ratio_to_ellipsoid"] * ell["us_per_step"], r["us_per_step"],
+                            rel_tol=1e-12)
+    text = bench.format_bench({"machine": bench.machine_info(), "repeat": 1, "scenarios": [],
+                               "laws": rows})
+    assert "[tip] law = patch" in text and "[ground] law = lugre" in text

@@ -15,7 +15,10 @@ Then how the cost grows with the work: us per step against the number of finger 
 table's rows, one per joint count: the scenario files name the fingers), the run time against
 t_end (1, 2, 4, 8 s; the built-in scenario with a line path and the fewest joints, since a line
 path is defined at any time while the paper's Eq. 27 path is not beyond about 2.2 s) and
-against dt (2, 1, 0.5, 0.25 ms; paper-s1).
+against dt (2, 1, 0.5, 0.25 ms; paper-s1), and the cost of each friction law: paper-s1 with
+each registered law (softslip.contact.law_names: ellipsoid, patch, lugre) at the tip and at the
+ground, the other contact keeping the ellipsoid, with the ratio of its us per step to the
+ellipsoid's (docs/friction-laws.md).
 
 When the MuJoCo twin is installed (``softslip.mujoco.run_twin``), each scenario is also run in
 MuJoCo in the same process at the same dt, and the ratio softslip / MuJoCo of the simulation
@@ -37,6 +40,7 @@ from typing import Any
 SCALING_T_END = (1.0, 2.0, 4.0, 8.0)
 SCALING_DT = (2e-3, 1e-3, 5e-4, 2.5e-4)
 DT_SCENARIO = "paper-s1"
+LAW_SCENARIO = "paper-s1"
 
 
 def t_end_scenario() -> str:
@@ -200,7 +204,29 @@ def run_bench(
             out["dt"].append(
                 {k: row[k] for k in ("dt", "wall_s", "us_per_step", "substeps_per_step", "status")}
             )
+        out["laws"] = time_laws(repeat, progress)
     return out
+
+
+def time_laws(repeat: int = 3, progress: bool = False) -> list[dict[str, Any]]:
+    """us per step of LAW_SCENARIO with each registered friction law at each contact."""
+    from .contact import law_names
+
+    rows: list[dict[str, Any]] = []
+    base: dict[str, float] = {}  # the ellipsoid's us per step, timed beside the others
+    for where in ("tip", "ground"):
+        for law in law_names():
+            if progress:
+                print(f"  timing {LAW_SCENARIO} with [{where}] law = {law} ...", flush=True)
+            row = time_scenario(_scenario(LAW_SCENARIO, {f"{where}.law": law}), repeat)
+            if law == "ellipsoid":
+                base[where] = row["us_per_step"]
+            rows.append({"where": where, "law": law, **{
+                k: row[k] for k in ("wall_s", "us_per_step", "solves_per_step", "status")}})
+    for r in rows:
+        b = base.get(r["where"])
+        r["ratio_to_ellipsoid"] = r["us_per_step"] / b if b else None
+    return rows
 
 
 def _short(status: str) -> str:
@@ -256,6 +282,16 @@ def format_bench(res: dict[str, Any]) -> str:
             lines.append(
                 f"  dt = {r['dt'] * 1e3:5g} ms  {r['wall_s']:8.3f} s  {r['us_per_step']:8.1f} us/step"
                 f"  {r['substeps_per_step']:6.3f} substeps/step  {_short(r['status'])}"
+            )
+    if res.get("laws"):
+        lines += ["", f"friction laws ({LAW_SCENARIO}; the other contact: ellipsoid):"]
+        for r in res["laws"]:
+            ratio = r["ratio_to_ellipsoid"]
+            lines.append(
+                f"  [{r['where']}] law = {r['law']:10s} {r['wall_s']:8.3f} s"
+                f"  {r['us_per_step']:9.1f} us/step"
+                + (f"  {ratio:5.2f}x the ellipsoid" if ratio else "")
+                + f"  {_short(r['status'])}"
             )
     return "\n".join(lines)
 

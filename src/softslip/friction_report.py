@@ -405,6 +405,20 @@ def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
         "one to read. The patch law's B is a Newton solve (warm-started), the ellipsoid's a "
         "formula.",
     ]
+    if "lugre" in laws:
+        lines.append(
+            "* **LuGre (`lugre`): the same limit surface, plus pre-sliding.** Its steady sliding "
+            "wrench is the ellipsoid's, so the slide stop times above track the ellipsoid's; it "
+            "differs where the bristles matter. A LuGre tip never sticks exactly: it creeps at "
+            "about 1e-5 m/s under a held load, above the 1e-6 m/s threshold of `slip stop`, "
+            "which therefore reads t_end for a LuGre tip (the 'slip stop' rows with a LuGre "
+            "tip measure this creep, not a later end of gross slip). With the default sigma0 "
+            "= 1e4 1/m the bristle compliance also lowers the tip's force and moment peaks "
+            "where the slip reverses (paper-s2-mu0.3); they approach the hybrid law's as sigma0 "
+            "grows (tests/test_lugre.py, benchmarks/lugre_numbers.py). Use `lugre` to study "
+            "pre-sliding, stick-slip and Stribeck effects, and the hybrid laws when only gross "
+            "slip matters."
+        )
     return lines
 
 
