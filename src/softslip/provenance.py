@@ -73,7 +73,8 @@ def _module_distributions() -> dict[str, list[str]]:
     a fingerprint of the installed distributions (:func:`_installed_fingerprint`), and rebuilt
     whenever anything is installed, upgraded or removed, or the entry is unreadable.
     """
-    from ._cache import cache_dir, write_atomic
+    from ._cache import cache_dir
+    from .results import atomic_write_bytes
 
     root = cache_dir()
     entry = root / "module-distributions" / f"{_installed_fingerprint()}.json" if root else None
@@ -90,7 +91,8 @@ def _module_distributions() -> dict[str, list[str]]:
     mapping = _scan_module_distributions()
     if entry is not None:
         try:
-            write_atomic(entry, json.dumps(mapping, sort_keys=True).encode())
+            entry.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(entry, json.dumps(mapping, sort_keys=True).encode())
         except OSError:  # a read-only or full cache folder: the map is still right
             pass
     return mapping

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._lazy import kernels as _kernels  # numba on first use
 from .._linalg import svd as _svd
 from ..errors import ParameterError
 from ..robot.finger import Finger
@@ -45,19 +46,6 @@ from .base import Drive, DriveOutput
 from .paths import Path
 
 READINGS = ("same-step", "delayed")
-
-
-_KERNELS = None
-
-
-def _kernels():
-    """softslip._kernels, imported on first use (numba is not needed to build a controller)."""
-    global _KERNELS
-    if _KERNELS is None:
-        from .. import _kernels as k
-
-        _KERNELS = k
-    return _KERNELS
 
 
 @functools.lru_cache(maxsize=8)

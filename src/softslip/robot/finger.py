@@ -23,23 +23,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._lazy import kernels as _kernels  # numba on first use
 from ..errors import ParameterError
 from ..tip import SoftTip
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-_KERNELS = None
-
-
-def _kernels():
-    """softslip._kernels, imported on first use (numba is not needed to build or inspect)."""
-    global _KERNELS
-    if _KERNELS is None:
-        from .. import _kernels as k
-
-        _KERNELS = k
-    return _KERNELS
 
 
 @dataclass
