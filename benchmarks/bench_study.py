@@ -4,15 +4,23 @@
     python benchmarks/bench_study.py --samples 8 --t-end 0.3    # a quick check that it works
 
 A random study of paper-s1 (N_ini uniform in [0.05, 0.3] N, mu_g uniform in [0.05, 0.2]) runs
-on three executors, side by side in one process: -j 1, -j 2, and --dask local --workers 2. With
-``--rounds R`` (default 3) the three run R times each, in a rotated order (round k starts with
-the k-th executor), and each executor's best wall time is kept: the machine is shared, and the
-best of several side-by-side runs is the least disturbed estimate of each. The wall times
-include starting and stopping the pool or the cluster (what a user waits for); the start-up and
-shut-down are also reported on their own (``startup_s``, ``shutdown_s`` of the best run). The
-tables of all runs are compared (every column but wall_time_s must be equal) so the speed-up is
-of the same work. Prints one JSON object; --json FILE also writes it. The acceptance targets on a
-2-core machine are -j 2 >= 1.8x and LocalCluster >= 1.7x; measure on an otherwise idle machine.
+on three executors, side by side: -j 1, -j 2, and --dask local --workers 2. Each run is a fresh
+process of the command a user types,
+
+    softslip sweep paper-s1 --random controller.N_ini=uniform:0.05:0.3 \
+        --random ground.mu=uniform:0.05:0.2 --samples 40 --seed 2019 --t-end 2 \
+        --no-figures --quiet --out DIR [-j N | --dask local --workers N]
+
+and its wall time is the whole command's: Python's start, the imports and the compiled kernels'
+load, starting and stopping the pool or the cluster, every sample, the table. (Timing -j 1
+inside an already warm benchmark process instead would hand it a start-up the worker
+processes of -j 2 still pay.) With ``--rounds R`` (default 3) the three run R times each, in a
+rotated order (round k starts with the k-th executor), and each executor's best wall time is
+kept: the machine is shared, and the best of several side-by-side runs is the least disturbed
+estimate of each. The tables of all runs are compared (every column but wall_time_s must be
+equal) so the speed-up is of the same work. Prints one JSON object; --json FILE also writes it.
+The acceptance targets on a 2-core machine are -j 2 >= 1.8x and LocalCluster >= 1.7x; measure
+on an otherwise idle machine.
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ import argparse
 import json
 import os
 import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -39,53 +48,54 @@ def main() -> int:
 
     import pandas as pd
 
-    from softslip.scenario import load_scenario
-    from softslip.study import NOT_REPRODUCIBLE, from_parts, make_executor, read_table, run_study
+    from softslip.study import NOT_REPRODUCIBLE, read_table
 
-    scenario = load_scenario("paper-s1").with_overrides({"sim.t_end": args.t_end})
-    defn = from_parts(scenario, {
-        "kind": "random", "samples": args.samples, "seed": 2019, "random": {
-            "controller.N_ini": {"dist": "uniform", "lo": 0.05, "hi": 0.3},
-            "ground.mu": {"dist": "uniform", "lo": 0.05, "hi": 0.2}}})
-    configs = [("j1", {"jobs": 1}), (f"j{args.workers}", {"jobs": args.workers})]
+    if args.rounds < 1:
+        ap.error(f"--rounds {args.rounds}: must be >= 1")
+    study = [
+        sys.executable, "-m", "softslip", "sweep", "paper-s1",
+        "--random", "controller.N_ini=uniform:0.05:0.3", "--random", "ground.mu=uniform:0.05:0.2",
+        "--samples", str(args.samples), "--seed", "2019", "--t-end", repr(args.t_end),
+        "--no-figures", "--quiet",
+    ]
+    configs = [("j1", ["-j", "1"]), (f"j{args.workers}", ["-j", str(args.workers)])]
     if not args.no_dask:
-        configs.append((f"dask-local-{args.workers}", {"dask": "local", "workers": args.workers}))
+        configs.append(
+            (f"dask-local-{args.workers}", ["--dask", "local", "--workers", str(args.workers)])
+        )
     out: dict = {
         "samples": args.samples,
         "t_end_s": args.t_end,
+        "command": " ".join(study[1:]) + " --out DIR [-j N | --dask local --workers N]",
         "cpu_count": os.cpu_count(),
         "load_average_before": os.getloadavg(),
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "not set"),
         "python": platform.python_version(),
         "wall_s": {},
     }
-    if args.rounds < 1:
-        ap.error(f"--rounds {args.rounds}: must be >= 1")
     tables = []
-    runs: dict[str, list[dict]] = {name: [] for name, _ in configs}
+    runs: dict[str, list[float]] = {name: [] for name, _ in configs}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.rounds):
-            for name, kw in configs[r % len(configs):] + configs[: r % len(configs)]:
-                executor = _timed(make_executor(**kw))
+            for name, extra in configs[r % len(configs):] + configs[: r % len(configs)]:
                 folder = Path(tmp) / f"{name}-{r}"
                 t0 = time.perf_counter()
-                res = run_study(defn, folder, executor, progress=False, figures=False)
+                done = subprocess.run([*study, "--out", str(folder), *extra],
+                                      capture_output=True, text=True)
                 wall = time.perf_counter() - t0
-                runs[name].append({"wall_s": wall, "startup_s": executor.startup_s,
-                                   "shutdown_s": executor.shutdown_s})
-                out.setdefault("counts", res.counts)
-                tables.append(read_table(folder).drop(columns=list(NOT_REPRODUCIBLE)))
-                print(f"round {r + 1} {name}: {wall:.2f} s (start-up {executor.startup_s:.2f} s, "
-                      f"shut-down {executor.shutdown_s:.2f} s)", file=sys.stderr)
+                if done.returncode not in (0, 3):  # 3: some samples stopped (their rows exist)
+                    sys.stderr.write(done.stdout + done.stderr)
+                    raise SystemExit(f"{name}: softslip sweep exited {done.returncode}")
+                runs[name].append(wall)
+                table = read_table(folder)
+                out.setdefault("counts", table["status"].value_counts().to_dict())
+                tables.append(table.drop(columns=list(NOT_REPRODUCIBLE)))
+                print(f"round {r + 1} {name}: {wall:.2f} s", file=sys.stderr)
     for t in tables[1:]:
         pd.testing.assert_frame_equal(tables[0], t, check_exact=True)
     out["tables_identical"] = True
-    out["runs"] = runs
-    for name, rs in runs.items():
-        best = min(rs, key=lambda x: x["wall_s"])
-        out["wall_s"][name] = best["wall_s"]
-        out.setdefault("startup_s", {})[name] = best["startup_s"]
-        out.setdefault("shutdown_s", {})[name] = best["shutdown_s"]
+    out["runs_s"] = runs
+    out["wall_s"] = {name: min(ws) for name, ws in runs.items()}
     base = out["wall_s"]["j1"]
     out["speedup"] = {k: base / v for k, v in out["wall_s"].items() if k != "j1"}
     out["load_average_after"] = os.getloadavg()
@@ -94,32 +104,6 @@ def main() -> int:
     if args.json:
         args.json.write_text(text)
     return 0
-
-
-def _timed(executor):
-    """The executor, with the seconds its ``__enter__`` and ``__exit__`` take recorded on it."""
-    base = type(executor)
-
-    class Timed(base):
-        startup_s = shutdown_s = 0.0
-
-        def __enter__(self):
-            t0 = time.perf_counter()
-            try:
-                return super().__enter__()
-            finally:
-                self.startup_s = time.perf_counter() - t0
-
-        def __exit__(self, *exc):
-            t0 = time.perf_counter()
-            try:
-                return super().__exit__(*exc)
-            finally:
-                self.shutdown_s = time.perf_counter() - t0
-
-    Timed.__name__ = base.__name__
-    executor.__class__ = Timed
-    return executor
 
 
 if __name__ == "__main__":
