@@ -55,6 +55,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .base import ContactState, FrictionLaw, Table1Row
+from .ellipsoid import EllipsoidLaw
 
 _ZERO3 = np.zeros(3)
 G_MIN = 1e-12  # floor of g for mu_c = 0 (the bristle then relaxes to zero at once)
@@ -198,13 +199,8 @@ class LuGreLaw(FrictionLaw):
             raise ParameterError("the incipient-slip row needs a non-zero stationary wrench")
         return Table1Row(0.0, 1.0, (-mu * self.mu_s_ratio / size) * np.asarray(f_bar, float))
 
-    def load_ratio(self, f: np.ndarray, N: float, mu: float, lam: float) -> float:
-        """The wrench against the Coulomb ellipsoid (mu_c N): 1 in steady dry sliding."""
-        cap = mu * N
-        if cap <= 0.0:
-            return math.inf if (f[0] or f[1] or f[2]) else 0.0
-        return (f[0] ** 2 + f[1] ** 2 + (f[2] / lam) ** 2) / (cap * cap)
-
-    def wrench(self, s_dot: np.ndarray, N: float, mu: float, lam: float) -> np.ndarray:
-        """The steady-sliding wrench [f_x, f_y, m_z] at s_dot (the limit of the bristle model)."""
-        return -N * self.slippage(s_dot, mu, lam).beta_22
+    # B against the Coulomb ellipsoid (mu_c N), 1 in steady dry sliding; and the steady-sliding
+    # wrench [f_x, f_y, m_z] = -N beta_22 of this law's slippage row (the bristles' limit):
+    # the ellipsoid's own formulas, shared
+    load_ratio = EllipsoidLaw.load_ratio
+    wrench = EllipsoidLaw.wrench
