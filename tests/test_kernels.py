@@ -202,3 +202,74 @@ def test_compiled_paper_controller_stage_equals_its_python_output(setup) -> None
     assert ctrl.compiled_command(0.01, system.finger) is None
     ctrl.reading = "same-step"
     ctrl.bind(system.finger)
+
+
+def test_rk4_kernels_are_numpys_expressions_bit_for_bit() -> None:
+    # the stage state y + c k and the combination y + h/6 (k1 + 2 k2 + 2 k3 + k4) must be the
+    # very IEEE operations numpy does, so that the compiled step changes no result
+    rng = np.random.default_rng(7)
+    for m in (1, 16, 19):
+        y, k1, k2, k3, k4 = (rng.standard_normal(m) * 10.0 ** rng.uniform(-8, 3) for _ in range(5))
+        h = float(rng.uniform(1e-6, 1e-3))
+        out = np.empty(m)
+        K.rk4_point(y, k2, 0.5 * h, out)
+        assert np.array_equal(out, y + 0.5 * h * k2)
+        K.rk4_combine(y, k1, k2, k3, k4, h / 6.0, out)
+        assert np.array_equal(out, y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
+
+
+def test_the_compiled_stop_screen_passes_a_sound_sample_and_fails_every_broken_bound(setup) -> None:
+    # the screen may only skip the Python checks when none of them would fire: every bound
+    # broken on purpose (one at a time, on a real grid sample) must fail it, and then the
+    # Python check names the stop
+    from softslip.guards import BoundExceeded
+    from softslip.simulator import _Stop
+
+    sim = Simulator(setup.system, setup.controller)
+    sim.run(setup.x0, setup.dt, 2 * setup.dt)
+    lim = sim._check_limits()
+    sol, _, _, _ = sim._eval(0.0, _start_state(sim, setup), [False, True])
+    y0 = _start_state(sim, setup)
+    n = sim.n
+
+    def screen(y, sol, torque_stop=False):
+        return K.checks_pass(y, sol.F_c, sol.F_g, sol.tau, sol.d, sol.d_dot, sol.terms.p_tip,
+                             lim, sim._effort, torque_stop)
+
+    assert screen(y0, sol)
+    sim._check_stops(0.0, y0, sol)  # and indeed no Python check fires
+    import copy
+
+    R = setup.system.finger.tip.R
+    cases = {
+        "state nan": lambda y, s: y.__setitem__(n, math.nan),
+        "F_g inf": lambda y, s: s.F_g.__setitem__(1, math.inf),
+        "tau nan": lambda y, s: s.tau.__setitem__(0, math.nan),
+        "object speed": lambda y, s: y.__setitem__(2 * n + 4, 2 * lim[K.CHK_VO_MAX]),
+        "joint speed": lambda y, s: y.__setitem__(n + 1, -2 * lim[K.CHK_QD_MAX]),
+        "torque": lambda y, s: s.tau.__setitem__(1, 2 * lim[K.CHK_TAU_MAX]),
+        "N_max": lambda y, s: s.F_c.__setitem__(3, 2 * lim[K.CHK_N_MAX]),
+        "lift-off": lambda y, s: s.F_c.__setitem__(3, 0.0),
+        "d >= R": lambda y, s: setattr(s, "d", R),
+        "bottom out": lambda y, s: setattr(s, "d", 0.05 * R),
+        "off the face": lambda y, s: y.__setitem__(2 * n, y[2 * n] + setup.system.obj.a),
+    }
+    for name, breaks in cases.items():
+        y, s = y0.copy(), copy.deepcopy(sol)
+        breaks(y, s)
+        assert not screen(y, s), name
+        with pytest.raises((_Stop, BoundExceeded)):
+            sim._check_stops(0.0, y, s)
+    # the URDF effort only with stop_on_torque_limit
+    y, s = y0.copy(), copy.deepcopy(sol)
+    s.tau[0] = 1.5 * sim._effort[0]
+    assert screen(y, s) == (1.5 * sim._effort[0] <= lim[K.CHK_TAU_MAX])
+    assert not screen(y, s, torque_stop=True)
+
+
+def _start_state(sim, setup):
+    n = sim.n
+    y = np.zeros(sim.size)
+    y[:n] = setup.x0.q_r
+    y[2 * n : 2 * n + 3] = setup.x0.q_o
+    return y

@@ -606,3 +606,70 @@ def paper_stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, y, cmd,
         return 3
     return stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp, rows,
                        mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, tau, yd)
+
+
+# indices of checks_pass's limits vector (softslip.simulator.Simulator._check_par)
+CHK_N_MAX, CHK_QD_MAX, CHK_TAU_MAX, CHK_VO_MAX, CHK_R, CHK_BOTTOM, CHK_HALF_A, CHK_HALF_B = range(8)
+CHK_SIZE = 8
+
+
+@njit(cache=True)
+def checks_pass(y, F_c, F_g, tau, d, d_dot, p_tip, lim, effort, torque_stop):
+    """True when no per-step stop check of a grid sample would fire (softslip.simulator).
+
+    A screen, not a second copy of the checks: it tests the same conditions as
+    ``Simulator._check_stops`` and ``guards.check_sample`` (finite state, wrenches, torques and
+    d; object speed, tip force N_max, joint speed and torque sanity bounds; d in (0, R); the
+    contact radius below R_BOTTOM_OUT R; the URDF effort with ``torque_stop``; N_c > 0; the
+    contact centre on the top face, with a relative 1e-12 margin since its trigonometry may
+    differ from Python's by an ulp). Where it returns False, the Python checks run and decide,
+    and name the stop.
+    """
+    n = tau.shape[0]
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    for i in range(4):
+        if not (math.isfinite(F_c[i]) and math.isfinite(F_g[i])):
+            return False
+    for i in range(n):
+        if not math.isfinite(tau[i]) or abs(tau[i]) > lim[CHK_TAU_MAX]:
+            return False
+        if torque_stop and abs(tau[i]) > effort[i]:
+            return False
+        if abs(y[n + i]) > lim[CHK_QD_MAX]:
+            return False
+    if not (math.isfinite(d) and math.isfinite(d_dot)):
+        return False
+    for i in range(3):
+        if abs(y[2 * n + 3 + i]) > lim[CHK_VO_MAX]:
+            return False
+    N_c = F_c[3]
+    if N_c > lim[CHK_N_MAX] or not N_c > 0.0:
+        return False
+    R = lim[CHK_R]
+    if not 0.0 < d < R:
+        return False
+    if math.sqrt(max(R * R - d * d, 0.0)) / R > lim[CHK_BOTTOM]:
+        return False
+    th = y[2 * n + 2]
+    c, s = math.cos(th), math.sin(th)
+    dx, dy = p_tip[0] - y[2 * n], p_tip[1] - y[2 * n + 1]
+    xl, yl = c * dx + s * dy, -s * dx + c * dy
+    margin = 1.0 - 1e-12
+    return abs(xl) <= lim[CHK_HALF_A] * margin and abs(yl) <= lim[CHK_HALF_B] * margin
+
+
+@njit(cache=True)
+def rk4_point(y, k, c, out):
+    """out = y + c k: an RK4 stage's state (the same IEEE operations as numpy's y + c * k)."""
+    for i in range(y.shape[0]):
+        out[i] = y[i] + c * k[i]
+
+
+@njit(cache=True)
+def rk4_combine(y, k1, k2, k3, k4, h6, out):
+    """out = y + h6 (k1 + 2 k2 + 2 k3 + k4), h6 = h / 6: the classical RK4 step, evaluated in
+    numpy's order for ``y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)``."""
+    for i in range(y.shape[0]):
+        out[i] = y[i] + h6 * (((k1[i] + 2.0 * k2[i]) + 2.0 * k3[i]) + k4[i])

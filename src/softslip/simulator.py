@@ -178,9 +178,10 @@ class _Counters:
     n_reg: int = 0
 
 
-def _copy_terms(terms: FingerTerms) -> FingerTerms:
+def _copy_terms(t: FingerTerms) -> FingerTerms:
     return FingerTerms(
-        **{k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in vars(terms).items()}
+        t.M.copy(), t.h.copy(), t.J.copy(), t.Jdot_v.copy(), t.J_t.copy(), t.Jt_dot_v.copy(),
+        t.p_tip.copy(), t.omega.copy(), t.d, t.d_dot,
     )
 
 
@@ -260,6 +261,12 @@ class Simulator:
         self._k1: tuple | None = None
         self._from_cache = False
         self._h_law = math.inf
+        self._check_lim: np.ndarray | None = None
+        self._compiled_command = None
+        self._kin_key: bytes | None = None
+        self._kin_count = -1
+        self._kin_val: tuple | None = None
+        self._effort = _EMPTY
 
     # ------------------------------------------------------------------ evaluation
     def _eval(self, t: float, y: np.ndarray, stuck, frozen=None):
@@ -270,7 +277,7 @@ class Simulator:
                 abs(c_t - t) <= 1e-12 * max(1.0, abs(t))  # sub-steps sum to the grid time
                 and c_stuck == tuple(stuck)
                 and c_version == self._drive_version()
-                and (np.array_equal(c_y, y))
+                and c_y.tobytes() == y.tobytes()
             ):
                 self._from_cache = True
                 return result
@@ -305,7 +312,7 @@ class Simulator:
         q_r, v_r, q_o, v_o = y[s_qr], y[s_vr], y[s_qo], y[s_vo]
         terms = self._terms_at(q_r, v_r)
         self._check_d(terms.d, t)
-        kin = sys.tip_kinematics(terms, v_r, q_o, v_o)
+        kin = self._kin_at(terms, y)
         out = self.drive.output(t, q_r, v_r, q_o, v_o, terms, sys.plane_z, (kin[0], kin[2]))
         return q_r, v_r, q_o, v_o, terms, kin, out
 
@@ -398,7 +405,7 @@ class Simulator:
         sys = self.system
         if sys.finger is not None:
             # a drive that offers a compiled command (the paper controller) is compiled too
-            command = getattr(self.drive, "compiled_command", None)
+            command = self._compiled_command
             command = command(t, sys.finger) if command is not None else None
             if command is not None:
                 terms = self._terms_at(y[self._sl[0]], y[self._sl[1]])
@@ -407,9 +414,7 @@ class Simulator:
             else:
                 _, _, _, _, terms, kin, out = self._drive_at(t, y)
                 tau0, K = out.tau0, out.K
-            yd = sys.solve(
-                None, None, None, None, tau0, K, stuck, frozen, terms, kin, stage=(y, command)
-            )[0]
+            yd = sys.stage_rates(y, terms, kin, tau0, K, frozen, command)
             if yd is not None:
                 return yd
         return self._rates(y, self._eval(t, y, stuck, frozen)[0])
@@ -483,11 +488,20 @@ class Simulator:
     def _rk4(self, t, y, h, stuck, frozen):
         if self._zsl[0] is not None or self._zsl[1] is not None:
             return self._etd_rk4(t, y, h, stuck, frozen)
+        # classical RK4; the stage states and the combination in numpy's order (_kernels.rk4_*)
         k1 = self._first_stage(t, y, stuck, frozen)
-        k2 = self._deriv(t + 0.5 * h, y + 0.5 * h * k1, stuck, frozen)
-        k3 = self._deriv(t + 0.5 * h, y + 0.5 * h * k2, stuck, frozen)
-        k4 = self._deriv(t + h, y + h * k3, stuck, frozen)
-        return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        ys = np.empty_like(y)
+        _kernels.rk4_point(y, k1, 0.5 * h, ys)
+        k2 = self._deriv(t + 0.5 * h, ys, stuck, frozen)
+        ys = np.empty_like(y)
+        _kernels.rk4_point(y, k2, 0.5 * h, ys)
+        k3 = self._deriv(t + 0.5 * h, ys, stuck, frozen)
+        ys = np.empty_like(y)
+        _kernels.rk4_point(y, k3, h, ys)
+        k4 = self._deriv(t + h, ys, stuck, frozen)
+        y1 = np.empty_like(y)
+        _kernels.rk4_combine(y, k1, k2, k3, k4, h / 6.0, y1)
+        return y1
 
     def _etd_rk4(self, t, y, h, stuck, frozen):
         """RK4 for the mechanical state, ETD-RK4 (Cox and Matthews 2002) for the law states.
@@ -588,8 +602,21 @@ class Simulator:
             return None, v_o.copy(), math.nan, lam_g, None
         terms = self._terms_at(y[s_qr], y[s_vr])
         self._check_d(terms.d, math.nan)
-        s_c, _, lam_c = sys.tip_kinematics(terms, y[s_vr], y[s_qo], v_o)
+        s_c, _, lam_c = self._kin_at(terms, y)
         return s_c, v_o.copy(), lam_c, lam_g, terms
+
+    def _kin_at(self, terms: FingerTerms, y: np.ndarray):
+        """System.tip_kinematics at state y with the plant's terms of that state, remembered
+        for the last state: the step's start and end are asked for by the slip tests and the
+        solves (the returned arrays are shared: callers only read them)."""
+        n = self.n
+        key = y[: 2 * n + 6].tobytes()
+        if self._kin_key == key and self._kin_count == self.system.finger.n_compute:
+            return self._kin_val
+        sl = self._sl
+        kin = self.system.tip_kinematics(terms, y[sl[1]], y[sl[2]], y[sl[3]])
+        self._kin_key, self._kin_count, self._kin_val = key, self.system.finger.n_compute, kin
+        return kin
 
     @staticmethod
     def _dot(a, b, lam):
@@ -625,6 +652,16 @@ class Simulator:
         sanity bounds on object speed, joint speed and torque.
         """
         sys = self.system
+        lim = self._check_lim
+        if (
+            lim is not None
+            and sol.terms is not None
+            and _kernels.checks_pass(
+                y, sol.F_c, sol.F_g, sol.tau, sol.d, sol.d_dot, sol.terms.p_tip, lim,
+                self._effort, self.stop_on_torque_limit,
+            )
+        ):
+            return  # the compiled screen: no check below would fire
         if not np.all(np.isfinite(y)):
             bad = int(np.flatnonzero(~np.isfinite(y))[0])
             raise _Stop(f"diverged at t = {t:.6g} s: state component {bad} is {float(y[bad])!r}")
@@ -665,6 +702,24 @@ class Simulator:
                 f"stopped at t = {t:.6g} s: the contact centre left the object's top face "
                 f"(at {xl:.4g}, {yl:.4g} m in the object frame; face is {sys.obj.a} x {sys.obj.b} m)"
             )
+
+    def _check_limits(self) -> np.ndarray | None:
+        """The limits of _check_stops as the compiled screen's vector (None: no finger)."""
+        sys = self.system
+        if sys.finger is None:
+            return None
+        b = self.bounds if self.bounds is not None else Bounds()
+        lim = np.empty(_kernels.CHK_SIZE)
+        lim[_kernels.CHK_N_MAX] = b.N_max
+        lim[_kernels.CHK_QD_MAX] = b.joint_speed_max
+        lim[_kernels.CHK_TAU_MAX] = b.torque_max
+        lim[_kernels.CHK_VO_MAX] = b.object_speed_max
+        lim[_kernels.CHK_R] = sys.finger.tip.R
+        lim[_kernels.CHK_BOTTOM] = R_BOTTOM_OUT
+        lim[_kernels.CHK_HALF_A] = 0.5 * sys.obj.a
+        lim[_kernels.CHK_HALF_B] = 0.5 * sys.obj.b
+        self._effort = np.ascontiguousarray(sys.finger.model.effortLimit, dtype=float)
+        return lim
 
     # ------------------------------------------------------------------ main loop
     def run(self, x0: InitialState, dt: float, t_end: float, progress: bool = False) -> RunResult:
@@ -715,8 +770,11 @@ class Simulator:
             if sl is not None:
                 rec[name] = np.zeros((N, sl.stop - sl.start))
         c = _Counters()
+        self._check_lim = self._check_limits()
+        self._compiled_command = getattr(self.drive, "compiled_command", None)
         self._cache = None
         self._terms_key = None
+        self._kin_key = None
         self._k1 = None
         # the drive's step_start hook sits between the grid solve and the first stage: reuse
         # that solve's rates only if the hook cannot change the drive's output
@@ -737,7 +795,8 @@ class Simulator:
             for k in range(n_steps + 1):
                 t = k * dt
                 sol, modes, fbars, out = self._eval(t, y, stuck)
-                if sol.terms is not None:  # the finger reuses its terms object: keep t_k's
+                # the finger reuses its terms object: keep t_k's (a cached solution's are a copy)
+                if sol.terms is not None and not self._from_cache:
                     sol.terms = _copy_terms(sol.terms)
                 c.n_reg += sol.regularised
                 self._check_stops(t, y, sol)

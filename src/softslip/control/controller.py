@@ -156,10 +156,7 @@ class SlipController(Drive):
         cmd = self._cmd
         if cmd is None or plant is not self._plant:
             return None
-        x, xd, xdd = self.path.evaluate(t)
-        cmd[0:2] = x
-        cmd[2:4] = xd
-        cmd[4:6] = xdd
+        self.path.evaluate_into(t, cmd)  # CMD_X, CMD_XD, CMD_XDD: cmd[0:6]
         cmd[12] = self.Phi  # CMD_PHI
         return cmd
 

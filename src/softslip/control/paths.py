@@ -29,6 +29,17 @@ class Path(ABC):
             if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
                 raise ParameterError(f"path {self!r} is undefined at t = {t:.4g} s")
 
+    def evaluate_into(self, t: float, out: np.ndarray) -> None:
+        """Write [X_des (2), X_des' (2), X_des'' (2)] at time t [s] into ``out`` (6,).
+
+        The simulator's compiled stages call this once per RK4 stage; the default copies
+        :meth:`evaluate`'s arrays. A subclass may write its floats directly (same values).
+        """
+        x, xd, xdd = self.evaluate(t)
+        out[0:2] = x
+        out[2:4] = xd
+        out[4:6] = xdd
+
     def sample(self, t_end: float, n: int = 2001) -> np.ndarray:
         """(n, 2) points of the path on [0, t_end]."""
         return np.array([self.evaluate(float(t))[0] for t in np.linspace(0.0, t_end, n)])
@@ -46,6 +57,22 @@ class EllipsePath(Path):
     a: tuple[float, float, float, float] = (-0.0813, 0.0, 0.1219, -0.0406)
 
     def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        v = self._values(t)
+        if v is None:
+            nan = np.full(2, math.nan)
+            return nan, nan, nan
+        x, y, xd, yd, xdd, ydd = v
+        return np.array([x, y]), np.array([xd, yd]), np.array([xdd, ydd])
+
+    def evaluate_into(self, t: float, out: np.ndarray) -> None:
+        v = self._values(t)
+        if v is None:
+            out[0:6] = math.nan
+            return
+        out[0], out[1], out[2], out[3], out[4], out[5] = v
+
+    def _values(self, t: float):
+        """(x, y, x', y', x'', y'') of Eq. 27 at t [s], or None where it is undefined."""
         a0, a1, a2, a3 = self.a
         y = a0 + t * (a1 + t * (a2 + t * a3))
         yd = a1 + t * (2 * a2 + 3 * a3 * t)
@@ -53,15 +80,14 @@ class EllipsePath(Path):
         B2 = self.B * self.B
         u = 1.0 - y * y / B2
         if u <= 0.0:
-            nan = np.full(2, math.nan)
-            return nan, nan, nan
+            return None
         su = math.sqrt(u)
         ud = -2.0 * y * yd / B2
         udd = -2.0 * (yd * yd + y * ydd) / B2
         x = self.A * su
         xd = self.A * ud / (2.0 * su)
         xdd = self.A * (udd / (2.0 * su) - ud * ud / (4.0 * u * su))
-        return np.array([x, y]), np.array([xd, yd]), np.array([xdd, ydd])
+        return x, y, xd, yd, xdd, ydd
 
 
 def _min_jerk(tau: float) -> tuple[float, float, float]:
