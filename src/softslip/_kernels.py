@@ -40,17 +40,42 @@ SOLVED, SOLVED_REGULARISED, FAILED, NEEDS_COND = 0, 1, 2, 3
 
 
 @njit(cache=True)
-def finger_rows(J6, acc, w, p_tip, Mr, nle, d, d_dot, h_tip, M, h, J, Jdot_v, J_t, Jt_dot_v, p_out, w_out):
-    """Fill a FingerTerms' arrays (Eq. 12, 29) from one Pinocchio pass.
+def finger_rows(J6, acc, w, p_tip, Mr, nle, v_r, from_plane, z_or_d, d_dot, buf):
+    """Fill a FingerTerms' arrays (Eq. 12, 29) from one Pinocchio pass; returns (d, d').
 
     J6: (6, n) LOCAL_WORLD_ALIGNED Jacobian of o_tip, rows [v (3), omega (3)]; acc: (6,) its
     classical acceleration [a (3), alpha (3)]; w: (3,) its angular velocity; Mr, nle: CRBA and
-    RNEA of the linkage; h_tip: the soft tip's row ``C_eq d' - N_el(d)``.
+    RNEA of the linkage. With ``from_plane`` d and d' follow from the contact constraint
+    (Eq. 12.3, row 4): d = z_tip - z_plane (``z_or_d`` is the plane's height) and
+    d' = z_tip' = J6[2] q_r'; otherwise ``z_or_d`` is d and ``d_dot`` is d'.
+
+    ``buf`` holds the terms' arrays one after the other (softslip.robot.finger.Finger):
+    M (n+1, n+1), h (n+1), J (4, n+1), J' q' (4), J_t (3, n), J_t' q_r' (3), p_tip (3),
+    omega (3); the soft tip's entry h[n] = C_eq d' - N_el(d) is written by the caller, and
+    J's constant last column is left as it is.
 
     Eq. 29 rows [v_x, v_y, omega_z, v_z] of the material point at c = o_tip - d e_z:
     v_c = v_tip + omega x (-d e_z), and d/dt [omega x (-d e_z)] = alpha x (-d e_z) + omega x (-d' e_z).
     """
     n = J6.shape[1]
+    if from_plane:
+        d = p_tip[2] - z_or_d
+        d_dot = 0.0
+        for i in range(n):
+            d_dot += J6[2, i] * v_r[i]
+    else:
+        d = z_or_d
+    m = n + 1
+    M = buf[0 : m * m].reshape((m, m))
+    o = m * m
+    h = buf[o : o + m]
+    o += m
+    J = buf[o : o + 4 * m].reshape((4, m))
+    o += 4 * m
+    Jdot_v = buf[o : o + 4]
+    o += 4
+    J_t = buf[o : o + 3 * n].reshape((3, n))
+    o += 3 * n
     for i in range(n):
         for j in range(n):
             M[i, j] = Mr[i, j]
@@ -62,15 +87,15 @@ def finger_rows(J6, acc, w, p_tip, Mr, nle, d, d_dot, h_tip, M, h, J, Jdot_v, J_
         J_t[0, i] = J6[0, i]
         J_t[1, i] = J6[1, i]
         J_t[2, i] = J6[2, i]
-    h[n] = h_tip
     Jdot_v[0] = acc[0] - d * acc[4] - d_dot * w[1]
     Jdot_v[1] = acc[1] + d * acc[3] + d_dot * w[0]
     Jdot_v[2] = acc[5]
     Jdot_v[3] = acc[2]
     for k in range(3):
-        Jt_dot_v[k] = acc[k]
-        p_out[k] = p_tip[k]
-        w_out[k] = w[k]
+        buf[o + k] = acc[k]  # J_t' q_r'
+        buf[o + 3 + k] = p_tip[k]
+        buf[o + 6 + k] = w[k]
+    return d, d_dot
 
 
 @njit(cache=True)

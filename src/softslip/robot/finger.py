@@ -93,15 +93,23 @@ class Finger:
         n = self.n
         self._zero_a = np.zeros(n)
         self.n_compute = 0  # calls of compute() so far (softslip.simulator reuses by this count)
+        # the reused terms are views of one buffer, in this order, which the compiled
+        # softslip._kernels.finger_rows fills in one call
+        sizes = ((n + 1) * (n + 1), n + 1, 4 * (n + 1), 4, 3 * n, 3, 3, 3)
+        self._buf = np.zeros(sum(sizes))
+        views, o = [], 0
+        for size in sizes:
+            views.append(self._buf[o : o + size])
+            o += size
         self._terms = FingerTerms(
-            M=np.zeros((n + 1, n + 1)),
-            h=np.zeros(n + 1),
-            J=np.zeros((4, n + 1)),
-            Jdot_v=np.zeros(4),
-            J_t=np.zeros((3, n)),
-            Jt_dot_v=np.zeros(3),
-            p_tip=np.zeros(3),
-            omega=np.zeros(3),
+            M=views[0].reshape(n + 1, n + 1),
+            h=views[1],
+            J=views[2].reshape(4, n + 1),
+            Jdot_v=views[3],
+            J_t=views[4].reshape(3, n),
+            Jt_dot_v=views[5],
+            p_tip=views[6],
+            omega=views[7],
         )
         self._terms.J[3, n] = -1.0
 
@@ -152,19 +160,15 @@ class Finger:
         pin.computeJointJacobians(model, data)
         p_tip = pin.updateFramePlacement(model, data, fid).translation  # the tip frame only
         J6 = pin.getFrameJacobian(model, data, fid, _LWA)
-        if d is None:
-            d = float(p_tip[2] - plane_z)
-            d_dot = float(J6[2] @ v_r)
-        t.d = d
-        t.d_dot = d_dot
         acc = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector
         w = pin.getFrameVelocity(model, data, fid, _LWA).angular
-        h_tip = self.tip.C_eq * d_dot - self.tip.N_el(d)
+        # d, d' (from the contact constraint when d is None: d = z_tip - plane_z, d' = z_tip'),
         # Eq. 29's rows and the copies into the reused terms (softslip._kernels.finger_rows)
-        _kernels().finger_rows(
+        t.d, t.d_dot = _kernels().finger_rows(
             J6, acc, w, p_tip, pin.crba(model, data, q_r), pin.nonLinearEffects(model, data, q_r, v_r),
-            d, d_dot, h_tip, t.M, t.h, t.J, t.Jdot_v, t.J_t, t.Jt_dot_v, t.p_tip, t.omega,
+            v_r, d is None, float(plane_z if d is None else d), float(d_dot or 0.0), self._buf,
         )
+        t.h[self.n] = self.tip.C_eq * t.d_dot - self.tip.N_el(t.d)  # the soft tip's row
         return t
 
     # ------------------------------------------------------------------ convenience API
