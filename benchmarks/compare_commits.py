@@ -9,7 +9,10 @@ tolerance (relative 1e-6, or absolute 1e-9 for values near zero). Status strings
 identical. Exit code 0 when everything agrees, 1 otherwise.
 
     python benchmarks/compare_commits.py [--base 99d3309] [--s3-samples 5] [--only NAME ...]
-        [--ulp-probe]
+        [--ulp-probe] [--set KEY=VALUE ...]
+
+``--set KEY=VALUE`` overrides a scenario key in every run and timing of both trees (e.g.
+``--set tip.law=patch``: a friction law at one contact).
 
 ``--ulp-probe`` runs the base twice more, with the tip's and then the ground's friction
 coefficient one ulp higher (about 2e-16 relative), and prints, for every quantity outside the
@@ -44,6 +47,7 @@ import copy, json, os, sys, time
 from pathlib import Path
 tree = Path(sys.argv[1]).resolve()
 NUDGE = os.environ.get("SOFTSLIP_COMPARE_NUDGE", "")
+SET = json.loads(os.environ.get("SOFTSLIP_COMPARE_SET", "{}"))
 import softslip
 src = Path(softslip.__file__).resolve()
 if tree not in src.parents:
@@ -66,6 +70,8 @@ for name in sys.argv[3:]:
     else:
         jobs.append((name, sc))
     for label, job in jobs:
+        if SET:  # --set KEY=VALUE: the same overrides in both trees
+            job = job.with_overrides(SET)
         if NUDGE:  # --ulp-probe: the tip's (or the ground's) mu one ulp up
             import math
             key = NUDGE if job.params.get("finger") else "ground"
@@ -97,10 +103,13 @@ assert tree in Path(softslip.__file__).resolve().parents, softslip.__file__
 from softslip.build import build
 from softslip.scenario import load_scenario
 from softslip.simulator import Simulator
-setup = build(load_scenario(sys.argv[2]))
+import json, os
+SET = json.loads(os.environ.get("SOFTSLIP_COMPARE_SET", "{}"))
+sc = load_scenario(sys.argv[2]).with_overrides(SET) if SET else load_scenario(sys.argv[2])
+setup = build(sc)
 # warm-up: 10 steps, so that one-off costs (loading compiled kernels from their cache, first
 # calls) stay out of the per-step figure; both trees get the same
-warm = build(load_scenario(sys.argv[2]).with_overrides({"sim.t_end": 10 * setup.dt}))
+warm = build(sc.with_overrides({"sim.t_end": 10 * setup.dt}))
 Simulator(warm.system, warm.controller).run(warm.x0, warm.dt, warm.t_end)
 best = float("inf")
 for _ in range(int(sys.argv[3])):
@@ -112,8 +121,13 @@ print(best, run.n_steps)
 """
 
 
+_OVERRIDES: dict = {}  # --set KEY=VALUE, for every run and timing of both trees
+
+
 def _env(tree: Path) -> dict:
     env = dict(os.environ)
+    if _OVERRIDES:
+        env["SOFTSLIP_COMPARE_SET"] = json.dumps(_OVERRIDES)
     env["PYTHONPATH"] = os.pathsep.join(
         [str(tree / "src"), str(tree / "viz")] + ([env["PYTHONPATH"]] if "PYTHONPATH" in env else [])
     )
@@ -243,7 +257,20 @@ def main(argv: list[str] | None = None) -> int:
         help="also run the base with mu one ulp higher and show, for each quantity outside the "
         "tolerance, how far the base itself moves under that round-off-sized change",
     )
+    ap.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE",
+        help="override a scenario key in every run of both trees (e.g. tip.law=patch; VALUE is "
+        "read as JSON if it parses, else as a string); repeatable",
+    )
     args = ap.parse_args(argv)
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            ap.error(f"--set takes KEY=VALUE, got {item!r}")
+        try:
+            _OVERRIDES[key] = json.loads(value)
+        except json.JSONDecodeError:
+            _OVERRIDES[key] = value
     head = args.head.resolve()
     names = args.only or builtin_names(head)
     with tempfile.TemporaryDirectory(prefix="softslip-base-") as tmp:
@@ -275,6 +302,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.ulp_probe
             else []
         )
+    if _OVERRIDES:
+        print(f"overrides (both trees): {_OVERRIDES}")
     print(f"base: {args.base} ({base['_softslip_file']})")
     print(f"head: {head} ({new['_softslip_file']})")
     rows = compare(base, new)

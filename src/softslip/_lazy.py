@@ -16,3 +16,17 @@ def kernels() -> ModuleType:
 
         _KERNELS = k
     return _KERNELS
+
+
+_LAW_KERNELS: ModuleType | None = None
+
+
+def law_kernels() -> ModuleType:
+    """softslip._law_kernels (the patch and LuGre laws' compiled arithmetic), imported on first
+    use: building a law or a scenario needs no numba."""
+    global _LAW_KERNELS
+    if _LAW_KERNELS is None:
+        from . import _law_kernels as k
+
+        _LAW_KERNELS = k
+    return _LAW_KERNELS

@@ -105,12 +105,17 @@ def _table1_numbers(
     that the compiled assembly takes (softslip._kernels.assemble_solve).
 
     A law with ``compiled_rows`` (the ellipsoid) has them computed by
-    softslip._kernels.ellipsoid_row; any other law through its own methods (_law_row). Where
-    the compiled rows give up (a zero twist or wrench), the law's method raises its own error.
+    softslip._kernels.ellipsoid_row; any other law by its ``table1_numbers`` (a law's compiled
+    fast path, FrictionLaw.table1_numbers) or else its own methods (_law_row). Where the fast
+    paths give up (a zero twist or wrench), the law's method raises its own error.
     ``z``: the contact's internal law state (laws with ``hybrid`` False), else None.
     """
     if getattr(law, "compiled_rows", False):
         if _kernels.ellipsoid_row(int(mode), s if ref is None else ref, s, mu, lam, out):
+            return
+    else:
+        numbers = getattr(law, "table1_numbers", None)  # a law's own (compiled) fast path
+        if numbers is not None and numbers(out, mode, ref, s, mu, lam, z):
             return
     row = _law_row(law, mode, ref, s, mu, lam, z)
     beta_22 = row.beta_22
@@ -360,10 +365,20 @@ class System:
         controller are compiled too (softslip._kernels.paper_stage_rates). Returns None where
         the compiled path gives up (a law, the elimination or the controller must report or
         decide); the caller then takes the uncompiled path, which does.
+
+        A law without compiled rows gives its Table-1 numbers at every stage (_table1_numbers;
+        with ``command``, after the tip kinematics). A law with internal states
+        (FrictionLaw.n_states) has them in y after the energy integrals, tip first (as
+        softslip.simulator lays them out): its row comes from its state, and their rates from
+        FrictionLaw.rate.
         """
         n = self.n
-        if y.shape[0] != 2 * n + 10:
-            return None  # a state with more than [q_r, q_r', q_o, q_o', 4 energies]: Python path
+        m = 2 * n + 10  # [q_r, q_r', q_o, q_o', 4 energies], then the law states (tip first)
+        nz_c, nz_g = self.tip.law.n_states, self.ground.law.n_states
+        if y.shape[0] != m + nz_c + nz_g:
+            return None  # a state laid out otherwise: Python path
+        z_c = y[m : m + nz_c] if nz_c else None
+        z_g = y[m + nz_c :] if nz_g else None
         self.n_solves += 1
         if command is None:
             s_c, Gm, lam_c = kin
@@ -374,18 +389,17 @@ class System:
         hyp, rows, gnd = self._hyp, self._rows, self.ground
         mu_c, lam_g = self.tip.mu, self._lam_g
         mu_g = frozen[2] if len(frozen) > 2 else gnd.mu_at(y[2 * n + 1])
+        v_o = y[2 * n + 3 : 2 * n + 6]
         if not self._hyp_compiled:
-            if command is not None:  # a law's Python rows need the tip's twist first
-                self.n_solves -= 1
-                return None
             # a law without compiled rows: its Table-1 numbers at this state
             (mode_c, mode_g), (fbar_c, fbar_g) = frozen[0], frozen[1]
             if not hyp[0, 1]:
-                _table1_numbers(rows[0], self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c)
+                if command is not None:  # the law's row needs the tip's twist first
+                    s_c = self.tip_kinematics(terms, y[n : 2 * n], y[2 * n : 2 * n + 3], v_o)[0]
+                _table1_numbers(rows[0], self.tip.law, mode_c, fbar_c, s_c, mu_c, lam_c, z_c)
             if not hyp[1, 1]:
-                q_o, v_o = y[2 * n : 2 * n + 3], y[2 * n + 3 : 2 * n + 6]
-                law_g = gnd.law.at_pose(q_o)  # the footprint turns with the object
-                _table1_numbers(rows[1], law_g, mode_g, fbar_g, v_o, mu_g, lam_g)
+                law_g = gnd.law.at_pose(y[2 * n : 2 * n + 3])  # the footprint turns with the object
+                _table1_numbers(rows[1], law_g, mode_g, fbar_g, v_o, mu_g, lam_g, z_g)
         yd = np.empty_like(y)
         consistent = self.slip_kinematics == "consistent"
         C_eq = self.finger.tip.C_eq
@@ -404,6 +418,11 @@ class System:
         if code:
             self.n_solves -= 1  # the caller's solve counts it
             return None
+        # the law states' rates (FrictionLaw.rate), as softslip.simulator lays them out
+        if nz_c:
+            yd[m : m + nz_c] = self.tip.law.rate(z_c, s_c, mu_c, lam_c)
+        if nz_g:
+            yd[m + nz_c :] = gnd.law.rate(z_g, v_o, mu_g, lam_g)
         return yd
 
     def _set_hypotheses(self, frozen) -> None:

@@ -65,6 +65,9 @@ class FrictionLaw(ABC):
     * :meth:`max_dissipation_wrench`: the incipient-slip wrench of the maximum-dissipation rule
       (softslip.system measures the contact's a0 and G, the law solves for f); default: the
       ellipsoid of Eq. 1.
+    * :meth:`table1_numbers`: the Table-1 numbers of a hypothesis written straight into the
+      assembly's row (a compiled fast path, e.g. the patch and LuGre laws'); default: none, the
+      system then asks the Table-1 methods above.
     """
 
     #: internal states per contact (e.g. 3 bristle deflections for LuGre)
@@ -97,6 +100,21 @@ class FrictionLaw(ABC):
         force N [N]: the simulator caps its trial steps so that explicit RK4 resolves the
         resulting modes (softslip.simulator, ``_law_step_limit``). (0, 0): no internal dynamics."""
         return 0.0, 0.0
+
+    def table1_numbers(
+        self, out: np.ndarray, mode: int, ref: np.ndarray | None, s: np.ndarray, mu: float,
+        lam: float, z: np.ndarray | None = None,
+    ) -> bool:
+        """Write the numbers [beta_1, beta_21, beta_22 (3)] of Eq. 7 for the hypothesis ``mode``
+        (ContactState) into ``out`` (5,) and return True; or return False, and the system takes
+        the row from :meth:`stationary` / :meth:`incipient` / :meth:`slippage` (or
+        :meth:`state_row`), which also report bad input. ``ref``: the incipient hypothesis'
+        stationary wrench f_bar, or a slippage hypothesis' reference twist at the step start
+        (the twist is continued through a reversal against it, softslip.system._continued), or
+        None; ``s``: the contact's sliding twist; ``z``: the law's internal state or None.
+        The numbers must equal the methods' (this is only a faster way to the same row).
+        """
+        return False
 
     def at_pose(self, q: np.ndarray) -> FrictionLaw:
         """The law for a contact patch fixed to an object at pose q = (x, y, theta) [m, m, rad].

@@ -53,11 +53,16 @@ from typing import ClassVar
 
 import numpy as np
 
+from .. import _lazy
 from ..errors import ParameterError
 from .base import ContactState, FrictionLaw, Table1Row
 from .ellipsoid import EllipsoidLaw
 
 _ZERO3 = np.zeros(3)
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
 G_MIN = 1e-12  # floor of g for mu_c = 0 (the bristle then relaxes to zero at once)
 
 
@@ -106,6 +111,10 @@ class LuGreLaw(FrictionLaw):
         _finite("v_s [m/s]", self.v_s, 0.0, True)
         _finite("Stribeck exponent alpha", self.alpha, 0.0, True)
         _finite("stick_speed [m/s]", self.stick_speed, 0.0, False)
+        # the parameters as the compiled kernels take them (softslip._law_kernels LG_*)
+        prm = np.array([self.sigma0, self.sigma1, self.sigma2, self.mu_s_ratio, self.v_s,
+                        self.alpha, 1.0 if self.passive_damping else 0.0, G_MIN])
+        object.__setattr__(self, "_prm", prm)
 
     # ------------------------------------------------------------------ the model's pieces
     @staticmethod
@@ -119,15 +128,22 @@ class LuGreLaw(FrictionLaw):
 
     def decay_rate(self, z: np.ndarray, s_dot: np.ndarray, mu: float, lam: float) -> float:
         """a = sigma0 |s'|_lambda / g [1/s]: the bristle's relaxation rate (z' = A s' - a z)."""
-        speed = self._speed(s_dot, lam)
-        return self.sigma0 * speed / self.g(speed, mu)
+        return _lazy.law_kernels().lugre_decay(self._prm, _f64(s_dot), float(mu), float(lam))
 
     def rate(self, z: np.ndarray, s_dot: np.ndarray, mu: float, lam: float) -> np.ndarray:
-        """z' [m/s, m/s, m^2/s] of the bristle state (module docstring)."""
-        a = self.decay_rate(z, s_dot, mu, lam)
-        return np.array(
-            [s_dot[0] - a * z[0], s_dot[1] - a * z[1], lam * lam * s_dot[2] - a * z[2]]
-        )
+        """z' [m/s, m/s, m^2/s] of the bristle state (module docstring; compiled:
+        softslip._law_kernels.lugre_rate)."""
+        out = np.empty(3)
+        _lazy.law_kernels().lugre_rate(self._prm, _f64(z), _f64(s_dot), float(mu), float(lam), out)
+        return out
+
+    def table1_numbers(self, out, mode, ref, s, mu, lam, z=None) -> bool:
+        """:meth:`state_row`'s numbers [0, 1, beta_22] written into out, compiled
+        (softslip._law_kernels.lugre_row); False without a state (state_row reports it)."""
+        if z is None:
+            return False
+        _lazy.law_kernels().lugre_row(self._prm, _f64(z), _f64(s), float(mu), float(lam), out)
+        return True
 
     def damping(self, speed: float, g: float) -> float:
         """The bristle damping sigma1' [s/m] actually applied at sliding speed |s'|_lambda."""

@@ -53,8 +53,11 @@ Table 1 (softslip.system) asks three things of a law; the patch law answers them
   sliding acceleration s'' = a0 + G f has exactly f as its patch wrench, f = -mu N grad h(s''),
   solved by Newton's method on s'' from the ellipsoid's answer.
 
-Everything inside a call is vectorised numpy over nodes precomputed at construction (a compiled
-kernel can take the same arrays).
+The nodes are precomputed at construction. The law's calls run compiled (softslip._law_kernels:
+the wrench U(s) and h(s), the gauge's Newton solve with its warm start, the Table-1 numbers of a
+hypothesis); the shapes' vectorised numpy code (:meth:`_Shape.wrench`, :meth:`_Shape.fan`) stays
+as the reference they are tested against, and the maximum-dissipation Newton solve stays numpy
+around the compiled wrench.
 """
 
 from __future__ import annotations
@@ -65,11 +68,20 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import ellipe, ellipkm1, roots_jacobi, roots_legendre
 
+from .. import _lazy
 from ..errors import ParameterError
 from ..limit_surface import lambda_c_ratio, lambda_g
 from .base import FrictionLaw, Table1Row
 
 _ZERO3 = np.zeros(3)
+# the kernels' layout of a shape (softslip._law_kernels PRM_*, WARM_SIZE; a test checks them)
+_PRM_KIND, _PRM_FAR2, _PRM_NF, _PRM_NR, _PRM_AREA, _PRM_R, _PRM_C, _PRM_K, _PRM_A = range(9)
+_PRM_CORNERS, _PRM_SIZE, _WARM_SIZE = 9, 17, 14
+
+
+def _f64(a) -> np.ndarray:
+    """a as a C-contiguous float64 array (one compiled specialisation of each kernel)."""
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def _gauss01(n: int, alpha: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -95,6 +107,20 @@ class _Shape:
     def fan(self, P: np.ndarray) -> tuple[np.ndarray, float]:
         """(int p e dA, int p |x - P| dA) with e = (x - P) / |x - P|, for an ICR P near the patch."""
         raise NotImplementedError
+
+    def _prm(self, kind: int) -> np.ndarray:
+        prm = np.zeros(_PRM_SIZE)
+        prm[_PRM_KIND] = kind
+        prm[_PRM_FAR2] = (self.far * self.radius) ** 2
+        prm[_PRM_NF] = self.xf.size
+        return prm
+
+    def _set_kernel_data(self, prm: np.ndarray, nodes: tuple[np.ndarray, ...]) -> None:
+        """What the compiled kernels take (softslip._law_kernels): the shape's constants, its
+        nodes and weights in one array, and the gauge's warm start (body frame)."""
+        self.prm = prm
+        self.nodes = np.ascontiguousarray(np.concatenate(nodes), dtype=np.float64)
+        self.warm = np.zeros(_WARM_SIZE)
 
     def wrench(self, vx: float, vy: float, w: float) -> tuple[np.ndarray, float]:
         """(U, h): the limit-surface point with outward normal s = (vx, vy, w) and h(s) = U . s.
@@ -136,6 +162,10 @@ class _Rectangle(_Shape):
         X, Y = np.meshgrid(p * x, q * x, indexing="ij")
         self.xf, self.yf = X.ravel(), Y.ravel()
         self.wf = np.outer(w, w).ravel() / 4.0
+        prm = self._prm(0)
+        prm[_PRM_AREA] = self.area
+        prm[_PRM_CORNERS : _PRM_CORNERS + 8] = np.array(self.corners).ravel()
+        self._set_kernel_data(prm, (self.xf, self.yf, self.wf))
 
     def fan(self, P: np.ndarray) -> tuple[np.ndarray, float]:
         return _fan_moments(self.corners, P, self.area)
@@ -205,6 +235,11 @@ class _Disc(_Shape):
         self.xf = (self.r * R * np.cos(PH)).ravel()
         self.yf = (self.r * R * np.sin(PH)).ravel()
         self.wf = (self.C * W).ravel()
+        prm = self._prm(1)
+        prm[_PRM_NR] = n_radial
+        prm[_PRM_R], prm[_PRM_C], prm[_PRM_K], prm[_PRM_A] = self.r, self.C, self.k, a
+        self._set_kernel_data(prm, (self.xf, self.yf, self.wf, self.vA, self.wA, self.vB,
+                                    self.wB, self.uC, self.wC))
 
     def _q(self, u: np.ndarray) -> np.ndarray:
         """((1 - rho^k) / (1 - rho))^(1/k) at rho = 1 - u (smooth; k at the rim)."""
@@ -327,7 +362,17 @@ class PatchLaw(FrictionLaw):
 
     # --- frames and scaling ------------------------------------------------------------
     def _U(self, y: np.ndarray) -> tuple[np.ndarray, float]:
-        """(U, h) for a scaled twist y = (v_x, v_y, lam omega) in the world frame."""
+        """(U, h) for a scaled twist y = (v_x, v_y, lam omega) in the world frame (compiled:
+        softslip._law_kernels.patch_U)."""
+        U = np.empty(3)
+        sh = self.shape
+        h = _lazy.law_kernels().patch_U(
+            sh.prm, sh.nodes, self._c, self._s, float(y[0]), float(y[1]), float(y[2]), U
+        )
+        return U, h
+
+    def _U_reference(self, y: np.ndarray) -> tuple[np.ndarray, float]:
+        """:meth:`_U` by the numpy code of the shape (:meth:`_Shape.wrench`): the tests' reference."""
         if self.theta == 0.0:
             return self.shape.wrench(float(y[0]), float(y[1]), float(y[2]))
         c, s = self._c, self._s
@@ -345,49 +390,20 @@ class PatchLaw(FrictionLaw):
             J[:, j] = (self._U(y + e)[0] - self._U(y - e)[0]) / (2.0 * eps)
         return J
 
-    def _dU_plane(self, y: np.ndarray, Q: np.ndarray) -> np.ndarray:
-        """dU/dy (3 x 3) from central differences along the two columns of Q only.
-
-        U is homogeneous of degree 0, so dU/dy y = 0; with [Q, y] a basis (y is off the plane
-        Q spans) the full derivative is [dU Q, 0] [Q, y]^-1: four evaluations instead of six.
-        """
-        eps = 1e-6 * float(np.linalg.norm(y))
-        JQ = np.empty((3, 2))
-        for j in range(2):
-            e = eps * Q[:, j]
-            JQ[:, j] = (self._U(y + e)[0] - self._U(y - e)[0]) / (2.0 * eps)
-        basis = np.column_stack([Q, y])
-        return np.column_stack([JQ, np.zeros(3)]) @ np.linalg.inv(basis)
-
     def unit_wrench(self, s_dot: np.ndarray, lam: float) -> np.ndarray:
-        """Friction wrench per unit mu N of the sliding twist s_dot: [f_x, f_y, m_z / 1] [-, -, m]."""
-        y = np.array([s_dot[0], s_dot[1], lam * s_dot[2]], dtype=float)
-        if not (y[0] or y[1] or y[2]):
+        """Friction wrench per unit mu N of the sliding twist s_dot: [f_x, f_y, m_z / 1] [-, -, m].
+
+        The friction wrench -U is the surface point with normal -y: -y is kept as the next
+        gauge's warm start (softslip._law_kernels.patch_unit_wrench).
+        """
+        out = np.empty(3)
+        sh = self.shape
+        s = np.asarray(s_dot, dtype=np.float64)
+        if not _lazy.law_kernels().patch_unit_wrench(
+            sh.prm, sh.nodes, self._c, self._s, sh.warm, s, float(lam), out
+        ):
             raise ParameterError("the slippage law needs a non-zero sliding twist (Eq. 5)")
-        U = self._U(y)[0]
-        J = getattr(self.shape, "warm_J", None)
-        self._remember(-y)  # the friction wrench -U is the surface point with normal -y
-        if J is not None:  # dU/dy is even in y (U is odd, degree 0): keep it
-            self.shape.warm_J = J
-        return np.array([-U[0], -U[1], -lam * U[2]])
-
-    def _T(self) -> np.ndarray:
-        c, s = self._c, self._s
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-    def _remember(self, y: np.ndarray, J: np.ndarray | None = None) -> None:
-        """Keep a scaled twist (and dU/dy there), body frame, as the next gauge's warm start."""
-        T = self._T()
-        self.shape.warm = T.T @ y
-        self.shape.warm_J = None if J is None else T.T @ J @ T
-
-    def _recall(self) -> tuple[np.ndarray | None, np.ndarray | None]:
-        yb = getattr(self.shape, "warm", None)
-        if yb is None:
-            return None, None
-        T = self._T()
-        Jb = getattr(self.shape, "warm_J", None)
-        return T @ yb, (None if Jb is None else T @ Jb @ T.T)
+        return out
 
     def gauge(self, w: np.ndarray) -> tuple[float, np.ndarray]:
         """(g, y): the gauge of a scaled wrench w (per mu N, m / lam) and the normal there.
@@ -395,58 +411,28 @@ class PatchLaw(FrictionLaw):
         g = 1 / min {h(y) : w . y = 1} (module docstring): Newton's method on the plane with a
         backtracking line search on h (convex), from the law's last twist (its last slippage
         twist or gauge solution, rescaled onto the plane) or else the ellipsoid's normal
-        w / |w|^2, to |grad| <= 1e-12 |U|. The Hessian dU/dy (central differences) is reused
-        from the last solve while the gradient falls fast enough (by 4x per step), recomputed
-        otherwise. Since h is stationary at the minimum, the start changes 1 / h only at
-        rounding level.
+        w / |w|^2, to |grad| <= 1e-12 |U|. The Hessian dU/dy (central differences along the
+        plane; U is homogeneous of degree 0, so dU/dy y = 0) is reused from the last solve
+        while the gradient falls fast enough (by 4x per step), recomputed otherwise. Since h is
+        stationary at the minimum, the start changes 1 / h only at rounding level. Compiled:
+        softslip._law_kernels.patch_gauge.
         """
-        w = np.asarray(w, dtype=float)
-        ww = float(w @ w)
-        if ww == 0.0:
-            return 0.0, np.zeros(3)
-        y0 = w / ww
-        # orthonormal basis of the plane w . y = 0
-        Q = np.linalg.svd(w.reshape(1, 3))[2][1:].T
-        z = np.zeros(2)
-        yw, J = self._recall()
-        if yw is not None and float(w @ yw) > 0.0:  # the warm start: often already the answer
-            z = Q.T @ (yw / float(w @ yw) - y0)
-        else:
-            J = None
-        U, h = self._U(y0 + Q @ z)
-        g_old = math.inf
-        for _ in range(60):
-            y = y0 + Q @ z
-            grad = Q.T @ U
-            gn = float(np.linalg.norm(grad))
-            if gn <= 1e-12 * float(np.linalg.norm(U)):
-                break
-            if J is None or gn > 0.25 * g_old:
-                J = self._dU_plane(y, Q)
-            g_old = gn
-            H = Q.T @ J @ Q
-            H = 0.5 * (H + H.T)
-            try:
-                step = -np.linalg.solve(H, grad)
-                if not float(grad @ step) < 0.0:
-                    raise np.linalg.LinAlgError
-            except np.linalg.LinAlgError:
-                step = -grad * (float(np.linalg.norm(y)) / max(gn, 1e-300))
-            t = 1.0
-            for _ in range(40):
-                Un, hn = self._U(y0 + Q @ (z + t * step))
-                if hn <= h + 1e-4 * t * float(grad @ step):
-                    break
-                t *= 0.5
-            else:
-                break
-            z = z + t * step
-            U, h = Un, hn
-            if t * float(np.linalg.norm(step)) <= 1e-15 * float(np.linalg.norm(y0 + Q @ z)):
-                break
-        y = y0 + Q @ z
-        self._remember(y, J)
-        return 1.0 / h, y
+        y = np.empty(3)
+        sh = self.shape
+        g = _lazy.law_kernels().patch_gauge(
+            sh.prm, sh.nodes, self._c, self._s, sh.warm, np.asarray(w, dtype=np.float64), y
+        )
+        return g, y
+
+    def table1_numbers(self, out, mode, ref, s, mu, lam, z=None) -> bool:
+        """Table 1's numbers of a hypothesis, compiled (softslip._law_kernels.patch_row); False
+        where :meth:`slippage` / :meth:`incipient` must report (a zero twist or wrench)."""
+        sh = self.shape
+        has_ref = ref is not None
+        return _lazy.law_kernels().patch_row(
+            sh.prm, sh.nodes, self._c, self._s, sh.warm, int(mode),
+            _f64(ref if has_ref else s), has_ref, _f64(s), float(mu), float(lam), out,
+        )
 
     # --- Table 1 -------------------------------------------------------------------------
     def slippage(self, s_dot: np.ndarray, mu: float, lam: float) -> Table1Row:
