@@ -83,3 +83,9 @@ def test_the_friction_law_table_times_every_registered_law_at_each_contact(monke
     text = bench.format_bench({"machine": bench.machine_info(), "repeat": 1, "scenarios": [],
                                "laws": rows})
     assert "[tip] law = patch" in text and "[ground] law = lugre" in text
+    # every built-in law's rows are compiled: the ellipsoid's in the stage kernel, the others'
+    # in their own kernels (softslip._law_kernels)
+    paths = {r["law"]: r["rows"] for r in rows}
+    assert paths["ellipsoid"] == "compiled (stage kernel)"
+    assert paths["patch"] == paths["lugre"] == "compiled (law kernel)"
+    assert bench.law_rows(object()) == "Python"  # a law without a fast path

@@ -48,32 +48,32 @@ WARM_HAS_Y, WARM_Y, WARM_HAS_J, WARM_J, WARM_SIZE = 0, 1, 4, 5, 14
 _MACHEP = 1.11022302462515654042e-16
 _LOG4 = 1.3862943611198906188
 # Cephes ellpk (K as a function of m1 = 1 - m) and ellpe (E as a function of m1)
-_KP = np.array([
+_KP = (
     1.37982864606273237150e-4, 2.28025724005875567385e-3, 7.97404013220415179367e-3,
     9.85821379021226008714e-3, 6.87489687449949877925e-3, 6.18901033637687613229e-3,
     8.79078273952743772254e-3, 1.49380448916805252718e-2, 3.08851465246711995998e-2,
-    9.65735902811690126535e-2, 1.38629436111989062502e0])
-_KQ = np.array([
+    9.65735902811690126535e-2, 1.38629436111989062502e0)
+_KQ = (
     2.94078955048598507511e-5, 9.14184723865917226571e-4, 5.94058303753167793257e-3,
     1.54850516649762399335e-2, 2.39089602715924892727e-2, 3.01204715227604046988e-2,
     3.73774314173823228969e-2, 4.88280347570998239232e-2, 7.03124996963957469739e-2,
-    1.24999999999870820058e-1, 4.99999999999999999821e-1])
-_EP = np.array([
+    1.24999999999870820058e-1, 4.99999999999999999821e-1)
+_EP = (
     1.53552577301013293365e-4, 2.50888492163602060990e-3, 8.68786816565889628429e-3,
     1.07350949056076193403e-2, 7.77395492516787092951e-3, 7.58395289413514708519e-3,
     1.15688436810574127319e-2, 2.18317996015557253103e-2, 5.68051945617860553470e-2,
-    4.43147180560990850618e-1, 1.00000000000000000299e0])
-_EQ = np.array([
+    4.43147180560990850618e-1, 1.00000000000000000299e0)
+_EQ = (
     3.27954898576485872656e-5, 1.00962792679356715133e-3, 6.50609489976927491433e-3,
     1.68862163993311317300e-2, 2.61769742454493659583e-2, 3.34833904888224918614e-2,
     4.27180926518931511717e-2, 5.85936634471101055642e-2, 9.37499997197644278445e-2,
-    2.49999999999888314361e-1])
+    2.49999999999888314361e-1)
 
 
 @njit(cache=True)
 def _horner(x, c):
     s = c[0]
-    for i in range(1, c.shape[0]):
+    for i in range(1, len(c)):
         s = s * x + c[i]
     return s
 
@@ -184,22 +184,28 @@ def _fan_disc(prm, nodes, px, py, out):
     cR = math.hypot(px, py)
     c = cR / r
     with_e = not c < 1e-12
-    acc = np.zeros(2)
+    rho = np.empty(2 * nr)
+    wts = np.empty(2 * nr)
     if 1e-12 <= c < 1.0:
+        m = 2 * nr
         for i in range(nr):
             v = vA[i]
             rA = c * v * (2.0 - v)
-            wt = wA[i] * 2.0 * c * (1.0 - v) * C * (1.0 - rA**k) ** a
-            _ring(rA, wt, c, with_e, acc)
-        for i in range(nr):
+            rho[i] = rA
+            wts[i] = wA[i] * 2.0 * c * (1.0 - v) * C * (1.0 - rA**k) ** a
             v = vB[i]
             uB = (1.0 - c) * v * (2.0 - v)
-            wt = (wB[i] * 2.0 * (1.0 - c) * (1.0 - v) * C * ((1.0 - c) * (2.0 - v)) ** a
-                  * _q(uB, k))
-            _ring(1.0 - uB, wt, c, with_e, acc)
+            rho[nr + i] = 1.0 - uB
+            wts[nr + i] = (wB[i] * 2.0 * (1.0 - c) * (1.0 - v) * C * ((1.0 - c) * (2.0 - v)) ** a
+                           * _q(uB, k))
     else:
+        m = nr
         for i in range(nr):
-            _ring(1.0 - uC[i], wC[i] * C * _q(uC[i], k), c, with_e, acc)
+            rho[i] = 1.0 - uC[i]
+            wts[i] = wC[i] * C * _q(uC[i], k)
+    acc = np.zeros(2)
+    for i in range(m):
+        _ring(rho[i], wts[i], c, with_e, acc)
     out[2] = acc[0] * r
     if not with_e:
         out[0] = out[1] = 0.0
@@ -297,10 +303,10 @@ def _hessian_plane(prm, nodes, cth, sth, y, Q, J):
     Up = np.empty(3)
     Um = np.empty(3)
     for j in range(2):
-        patch_U(prm, nodes, cth, sth, y[0] + eps * Q[0, j], y[1] + eps * Q[1, j],
-                y[2] + eps * Q[2, j], Up)
-        patch_U(prm, nodes, cth, sth, y[0] - eps * Q[0, j], y[1] - eps * Q[1, j],
-                y[2] - eps * Q[2, j], Um)
+        for side in range(2):  # y + eps Q_j, then y - eps Q_j (one call site: less to compile)
+            e = eps if side == 0 else -eps
+            patch_U(prm, nodes, cth, sth, y[0] + e * Q[0, j], y[1] + e * Q[1, j],
+                    y[2] + e * Q[2, j], Up if side == 0 else Um)
         for i in range(3):
             JQ[i, j] = (Up[i] - Um[i]) / (2.0 * eps)
     B = np.empty((3, 3))
@@ -316,6 +322,14 @@ def _hessian_plane(prm, nodes, cth, sth, y, Q, J):
 
 
 @njit(cache=True)
+def _rotation(cth, sth):
+    """T = [[c, -s, 0], [s, c, 0], [0, 0, 1]]: the patch's yaw, body to world."""
+    T = np.zeros((3, 3))
+    T[0, 0], T[0, 1], T[1, 0], T[1, 1], T[2, 2] = cth, -sth, sth, cth, 1.0
+    return T
+
+
+@njit(cache=True)
 def _remember(warm, cth, sth, y, J, has_J):
     """Keep y (and J) in the body frame as the next gauge's warm start (T: the patch's yaw)."""
     warm[WARM_HAS_Y] = 1.0
@@ -324,7 +338,7 @@ def _remember(warm, cth, sth, y, J, has_J):
     warm[WARM_Y + 2] = y[2]
     warm[WARM_HAS_J] = 1.0 if has_J else 0.0
     if has_J:  # T^T J T
-        T = np.array([[cth, -sth, 0.0], [sth, cth, 0.0], [0.0, 0.0, 1.0]])
+        T = _rotation(cth, sth)
         for i in range(3):
             for k in range(3):
                 s = 0.0
@@ -343,7 +357,7 @@ def _recall(warm, cth, sth, y, J):
     y[0], y[1], y[2] = cth * b0 - sth * b1, sth * b0 + cth * b1, warm[WARM_Y + 2]
     if warm[WARM_HAS_J] == 0.0:
         return True, False
-    T = np.array([[cth, -sth, 0.0], [sth, cth, 0.0], [0.0, 0.0, 1.0]])
+    T = _rotation(cth, sth)
     for i in range(3):
         for k in range(3):
             s = 0.0
@@ -366,9 +380,12 @@ def patch_gauge(prm, nodes, cth, sth, warm, w, y_out):
     """
     ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
     if ww == 0.0:
-        y_out[:] = 0.0
+        for i in range(3):
+            y_out[i] = 0.0
         return 0.0
-    y0 = w / ww
+    y0 = np.empty(3)
+    for i in range(3):
+        y0[i] = w[i] / ww
     Q = np.empty((3, 2))
     _plane_basis(w, Q)
     z0 = z1 = 0.0
@@ -438,7 +455,8 @@ def patch_gauge(prm, nodes, cth, sth, warm, w, y_out):
             break
         z0 += t * s0
         z1 += t * s1
-        U[:] = Un
+        for i in range(3):
+            U[i] = Un[i]
         h = hn
         for i in range(3):
             y[i] = y0[i] + Q[i, 0] * z0 + Q[i, 1] * z1
@@ -447,7 +465,8 @@ def patch_gauge(prm, nodes, cth, sth, warm, w, y_out):
     for i in range(3):
         y[i] = y0[i] + Q[i, 0] * z0 + Q[i, 1] * z1
     _remember(warm, cth, sth, y, J, has_J)
-    y_out[:] = y
+    for i in range(3):
+        y_out[i] = y[i]
     return 1.0 / h
 
 
@@ -483,7 +502,8 @@ def patch_row(prm, nodes, cth, sth, warm, mode, ref, has_ref, s, mu, lam, out):
         return True
     out[0], out[1] = 0.0, 1.0
     if mode == INCIPIENT:
-        w = np.array([ref[0], ref[1], ref[2] / lam])
+        w = np.empty(3)
+        w[0], w[1], w[2] = ref[0], ref[1], ref[2] / lam
         if not (w[0] != 0.0 or w[1] != 0.0 or w[2] != 0.0):
             return False
         if mu == 0.0:
@@ -496,13 +516,13 @@ def patch_row(prm, nodes, cth, sth, warm, mode, ref, has_ref, s, mu, lam, out):
         return True
     # slippage, continued through a reversal (system._continued)
     sc = np.empty(3)
-    sc[:] = s
+    sc[0], sc[1], sc[2] = s[0], s[1], s[2]
     if has_ref:
         dot = s[0] * ref[0] + s[1] * ref[1] + lam * lam * s[2] * ref[2]
         if dot < 0.0:
             sc[0], sc[1], sc[2] = -s[0], -s[1], -s[2]
         elif dot == 0.0 and not (s[0] != 0.0 or s[1] != 0.0 or s[2] != 0.0):
-            sc[:] = ref
+            sc[0], sc[1], sc[2] = ref[0], ref[1], ref[2]
     f = np.empty(3)
     if not patch_unit_wrench(prm, nodes, cth, sth, warm, sc, lam, f):
         return False

@@ -18,7 +18,9 @@ path is defined at any time while the paper's Eq. 27 path is not beyond about 2.
 against dt (2, 1, 0.5, 0.25 ms; paper-s1), and the cost of each friction law: paper-s1 with
 each registered law (softslip.contact.law_names: ellipsoid, patch, lugre) at the tip and at the
 ground, the other contact keeping the ellipsoid, with the ratio of its us per step to the
-ellipsoid's (docs/friction-laws.md).
+ellipsoid's and how its Table-1 rows are computed (``compiled (stage kernel)``: the
+ellipsoid's, inside the step's kernel; ``compiled (law kernel)``: the law's own compiled
+``table1_numbers``, softslip._law_kernels; ``Python``: its Table-1 methods; docs/friction-laws.md).
 
 When the MuJoCo twin is installed (``softslip.mujoco.run_twin``), each scenario is also run in
 MuJoCo in the same process at the same dt, and the ratio softslip / MuJoCo of the simulation
@@ -103,6 +105,19 @@ def _scenario(name: str, overrides: dict[str, Any] | None = None):
     return sc
 
 
+def law_rows(law) -> str:
+    """How a friction law's Table-1 rows are computed in a step: ``compiled (stage kernel)`` (the
+    ellipsoid: inside softslip._kernels' stage), ``compiled (law kernel)`` (the law's own
+    FrictionLaw.table1_numbers, e.g. patch and LuGre: softslip._law_kernels) or ``Python`` (the
+    law's Table-1 methods)."""
+    from .contact.base import FrictionLaw
+
+    if getattr(law, "compiled_rows", False):
+        return "compiled (stage kernel)"
+    own = getattr(type(law), "table1_numbers", FrictionLaw.table1_numbers)
+    return "Python" if own is FrictionLaw.table1_numbers else "compiled (law kernel)"
+
+
 def time_scenario(scenario, repeat: int = 3) -> dict[str, Any]:
     """Time Simulator.run of one scenario, best of ``repeat`` (counts from the best run)."""
     from .build import build
@@ -133,6 +148,7 @@ def time_scenario(scenario, repeat: int = 3) -> dict[str, Any]:
                 "computes_per_step": (finger.n_compute - c0) / steps,
                 "substeps_per_step": 1.0 + run.extra.get("n_substeps", 0) / steps,
                 "rtf": run.n_steps * setup.dt / wall,
+                "law_rows": [law_rows(c.law) for c in (system.tip, system.ground)],
             }
     assert best is not None
     return best
@@ -222,7 +238,8 @@ def time_laws(repeat: int = 3, progress: bool = False) -> list[dict[str, Any]]:
             if law == "ellipsoid":
                 base[where] = row["us_per_step"]
             rows.append({"where": where, "law": law, **{
-                k: row[k] for k in ("wall_s", "us_per_step", "solves_per_step", "status")}})
+                k: row[k] for k in ("wall_s", "us_per_step", "solves_per_step", "status")},
+                "rows": row["law_rows"][0 if where == "tip" else 1]})
     for r in rows:
         b = base.get(r["where"])
         r["ratio_to_ellipsoid"] = r["us_per_step"] / b if b else None
@@ -291,7 +308,7 @@ def format_bench(res: dict[str, Any]) -> str:
                 f"  [{r['where']}] law = {r['law']:10s} {r['wall_s']:8.3f} s"
                 f"  {r['us_per_step']:9.1f} us/step"
                 + (f"  {ratio:5.2f}x the ellipsoid" if ratio else "")
-                + f"  {_short(r['status'])}"
+                + f"  {r.get('rows', ''):23s}  {_short(r['status'])}"
             )
     return "\n".join(lines)
 
