@@ -305,7 +305,7 @@ def format_bench(res: dict[str, Any]) -> str:
         for r in res["laws"]:
             ratio = r["ratio_to_ellipsoid"]
             lines.append(
-                f"  [{r['where']}] law = {r['law']:10s} {r['wall_s']:8.3f} s"
+                f"  {'[' + r['where'] + ']':>8s} law = {r['law']:10s} {r['wall_s']:8.3f} s"
                 f"  {r['us_per_step']:9.1f} us/step"
                 + (f"  {ratio:5.2f}x the ellipsoid" if ratio else "")
                 + f"  {r.get('rows', ''):23s}  {_short(r['status'])}"

@@ -403,7 +403,10 @@ def _paper_verdict(pr: dict[str, Any], laws: list[str]) -> list[str]:
         f"ellipsoid/ellipsoid, summed over both scenarios: {cost}) were taken one after another "
         "on a shared machine and are dominated by its load; the per-evaluation ratio is the "
         "one to read. The patch law's B is a Newton solve (warm-started), the ellipsoid's a "
-        "formula.",
+        "formula. Both laws beyond the ellipsoid run compiled (softslip._law_kernels: the "
+        "patch's quadrature, gauge and Table-1 rows; LuGre's rows and bristle rates), and an "
+        "RK4 stage with either law stays one compiled kernel call of the step; `softslip bench` "
+        "times paper-s1 with each law at each contact (docs/performance.md, 'Friction laws').",
     ]
     if "lugre" in laws:
         lines.append(
