@@ -186,8 +186,9 @@ def _fresh_state(sim, setup, rng):
 @pytest.mark.parametrize("law", ["patch", "lugre"])
 def test_a_stage_with_the_law_stays_compiled_and_equals_the_solution_path(where, law):
     """System.stage_rates with the law at one contact (its rows by its compiled fast path, the
-    paper controller's compiled command, LuGre's bristle rates) against System.solve +
-    Simulator._rates under the same frozen hypotheses, at random sliding states."""
+    paper controller's compiled command or a drive's output, LuGre's bristle rates) against
+    System.solve + Simulator._rates under the same frozen hypotheses, at random sliding
+    states."""
     setup = build(load_scenario("paper-s1").with_overrides(
         {"sim.t_end": 0.05, f"{where}.law": law}))
     sim = Simulator(setup.system, setup.controller)
@@ -207,3 +208,8 @@ def test_a_stage_with_the_law_stays_compiled_and_equals_the_solution_path(where,
         assert fast is not None  # compiled, not the Solution path
         full = sim._rates(y, sim._eval(0.01, y, (False, False), frozen)[0])
         np.testing.assert_allclose(fast, full, rtol=1e-10, atol=1e-12 * np.abs(full).max())
+        # a drive without a compiled command (Drive.output, then the compiled stage)
+        _, _, _, _, terms, kin, out = sim._drive_at(0.01, y)
+        generic = system.stage_rates(y, terms, kin, out.tau0, out.K, frozen)
+        assert generic is not None
+        np.testing.assert_allclose(generic, full, rtol=1e-10, atol=1e-12 * np.abs(full).max())
