@@ -373,6 +373,12 @@ def _run(args) -> int:
 
 
 def _sweep(args) -> int:
+    if (args.jobs > 1 and args.dask is None) or (args.dask == "local" and args.jobs == 1):
+        # the workers' fork server warms up (imports, compiled kernels) on the other core while
+        # this process imports the study machinery and validates the study (softslip._forkserver)
+        from ._forkserver import start
+
+        start(dask=args.dask is not None)
     from .study import StudyError, from_parts, load_definition
 
     if args.jobs < 1:

@@ -19,7 +19,7 @@ from .definition import StudyDefinition, StudyError
 from .executors import Executor, SerialExecutor
 from .samples import sample_at
 from .store import RowStore
-from .table import write_tables
+from .table import import_writers, write_tables
 from .worker import SampleJob, flatten, run_sample
 
 EXIT_OK = 0
@@ -157,6 +157,8 @@ def run_study(
         bar = tqdm(total=n, initial=len(done), desc=defn.name, unit="sample", smoothing=0.1)
         bar.set_postfix(failed=n_failed)
     n_run = 0
+    if executor.workers > 1 and len(done) < n:
+        import_writers()  # while the workers start (their fork server warms up meanwhile)
     try:
         if len(done) < n:  # a finished study only rewrites its tables: no cluster is started
             with executor:

@@ -27,7 +27,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
 from .definition import Distribution, StudyDefinition
 
@@ -56,6 +55,10 @@ def _draw(d: Distribution, rng: np.random.Generator) -> float:
         return float(rng.uniform(d.lo, d.hi))
     if d.lo is None and d.hi is None:
         return float(rng.normal(d.mean, d.std))
+    # scipy.special (0.3-1 s to import) only for a truncated normal: a study of uniform draws,
+    # and every process that only builds jobs, never loads it
+    from scipy.special import ndtr, ndtri
+
     u = float(rng.random())
     a = ndtr((d.lo - d.mean) / d.std) if d.lo is not None else 0.0
     b = ndtr((d.hi - d.mean) / d.std) if d.hi is not None else 1.0

@@ -65,6 +65,16 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
+def import_writers() -> None:
+    """Import pandas and pyarrow now (the Parquet table's writer), if installed: a parallel
+    study does it while its workers start instead of after its last sample."""
+    for name in ("pandas", "pyarrow.parquet"):
+        try:
+            __import__(name)
+        except ImportError:
+            pass
+
+
 def frame(rows: list[dict[str, Any]]) -> Any:
     """The rows as a pandas DataFrame (needs the cluster extra)."""
     import pandas as pd

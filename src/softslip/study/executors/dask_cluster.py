@@ -17,6 +17,12 @@ per one-thread worker, so near the end of a study one worker can hold a queued s
 other is idle); for a remote scheduler, set ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``
 where ``dask scheduler`` starts.
 
+The local cluster's nannies start their worker processes with the ``forkserver`` method
+(``distributed.worker.multiprocessing-method``) from softslip's fork server
+(:mod:`softslip._forkserver`), which has imported distributed and the simulation stack and
+warmed the compiled kernels once: a worker starts in a fraction of a second instead of paying
+Python's start and those imports itself (Dask's default, ``spawn``).
+
 A task whose worker dies is retried by Dask; a sample that kills workers repeatedly comes back as
 ``KilledWorker`` and becomes an ``error`` row. Any other failure of a task (a lost scheduler,
 softslip missing on a worker) stops the study with :class:`WorkerLost` without storing a row, so
@@ -29,6 +35,7 @@ import logging
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
+from ..._forkserver import start as start_fork_server
 from ..definition import StudyError
 from .base import Executor, WorkerLost
 
@@ -36,6 +43,7 @@ IN_FLIGHT_PER_THREAD = 2
 LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.worker.multiprocessing-method": "forkserver",
 }
 
 
@@ -69,6 +77,9 @@ class DaskExecutor(Executor):
 
         try:
             if self.address == "local":
+                # the nannies fork their workers from softslip's warm fork server (started
+                # early by `softslip sweep`, else here), which preloads distributed too
+                start_fork_server(dask=True)
                 # the scheduler reads it here, the nannies copy it into their workers
                 with dask.config.set(LOCAL_CLUSTER_CONFIG):
                     self._cluster = LocalCluster(

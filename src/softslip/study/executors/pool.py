@@ -1,20 +1,24 @@
 """A local process pool (``-j N``): :class:`concurrent.futures.ProcessPoolExecutor`.
 
-Worker processes are started with the ``spawn`` method (no fork of a process that holds threads
-or Pinocchio models) and each imports softslip once; jobs are submitted a few per worker at a
-time. A worker process that dies (a segfault, the OOM killer) breaks the pool: the study stops
+Worker processes are forks of a ``forkserver`` (:mod:`softslip._forkserver`): a fresh Python
+process, started with fork + exec, that imported the simulation stack and warmed the compiled
+kernels once (:mod:`softslip.study.executors.preload`). A worker therefore starts warm in
+milliseconds, and never is a fork of the parent, which may hold threads (tqdm's monitor, a Dask
+client's loop) whose locks a fork would copy in whatever state they are. ``softslip sweep``
+starts the server before it imports the study machinery, so the warm-up overlaps the parent's
+own start; jobs are submitted a few per worker at a time. A worker process that dies (a segfault, the OOM killer) breaks the pool: the study stops
 with :class:`WorkerLost` and the stored rows are kept for a resume, because marking the samples
 that happened to be in flight as failed would make the table depend on scheduling.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from ..._forkserver import start as start_fork_server
 from .base import Executor, WorkerLost
 
 IN_FLIGHT_PER_WORKER = 2
@@ -30,9 +34,7 @@ class PoolExecutor(Executor):
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> PoolExecutor:
-        self._pool = ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=multiprocessing.get_context("spawn")
-        )
+        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=start_fork_server())
         return self
 
     def close(self) -> None:
