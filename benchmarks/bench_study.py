@@ -17,7 +17,9 @@ inside an already warm benchmark process instead would hand it a start-up the wo
 processes of -j 2 still pay.) With ``--rounds R`` (default 3) the three run R times each, in a
 rotated order (round k starts with the k-th executor), and each executor's best wall time is
 kept: the machine is shared, and the best of several side-by-side runs is the least disturbed
-estimate of each. The tables of all runs are compared (every column but wall_time_s must be
+estimate of each. The 1-minute load average before each run is kept too: on a 2-core machine
+that other jobs share, a parallel run cannot reach its speed-up, and the load says how far from
+idle the machine was. The tables of all runs are compared (every column but wall_time_s must be
 equal) so the speed-up is of the same work. Prints one JSON object; --json FILE also writes it.
 The acceptance targets on a 2-core machine are -j 2 >= 1.8x and LocalCluster >= 1.7x; measure
 on an otherwise idle machine.
@@ -75,10 +77,12 @@ def main() -> int:
     }
     tables = []
     runs: dict[str, list[float]] = {name: [] for name, _ in configs}
+    load: dict[str, list[float]] = {name: [] for name, _ in configs}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.rounds):
             for name, extra in configs[r % len(configs):] + configs[: r % len(configs)]:
                 folder = Path(tmp) / f"{name}-{r}"
+                load[name].append(round(os.getloadavg()[0], 2))
                 t0 = time.perf_counter()
                 done = subprocess.run([*study, "--out", str(folder), *extra],
                                       capture_output=True, text=True)
@@ -90,11 +94,13 @@ def main() -> int:
                 table = read_table(folder)
                 out.setdefault("counts", table["status"].value_counts().to_dict())
                 tables.append(table.drop(columns=list(NOT_REPRODUCIBLE)))
-                print(f"round {r + 1} {name}: {wall:.2f} s", file=sys.stderr)
+                print(f"round {r + 1} {name}: {wall:.2f} s (load before {load[name][-1]:.2f})",
+                      file=sys.stderr)
     for t in tables[1:]:
         pd.testing.assert_frame_equal(tables[0], t, check_exact=True)
     out["tables_identical"] = True
     out["runs_s"] = runs
+    out["load_average_1min_before_run"] = load
     out["wall_s"] = {name: min(ws) for name, ws in runs.items()}
     base = out["wall_s"]["j1"]
     out["speedup"] = {k: base / v for k, v in out["wall_s"].items() if k != "j1"}

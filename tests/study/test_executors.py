@@ -107,3 +107,35 @@ def test_an_unreachable_scheduler_is_a_clear_error():
         with ex:
             pass
     assert ex._client is None and ex._cluster is None
+
+
+def _worker_state(_job) -> dict:
+    import sys
+
+    from softslip import _kernels
+    from softslip.study.executors import preload
+
+    loaded = [name for name in dir(_kernels)
+              if getattr(getattr(_kernels, name), "signatures", None)]
+    return {"pid": os.getpid(), "ppid": os.getppid(), "warm": preload.WARM,
+            "pinocchio": "pinocchio" in sys.modules, "kernels": loaded}
+
+
+def test_pool_workers_are_forks_of_the_warm_fork_server():
+    """-j N's workers are children of the fork server, not of the study's process (no fork of a
+    process with threads), and start with the simulation stack imported and the compiled kernels
+    loaded by the server's warm-up run (executors/preload.py)."""
+    import multiprocessing.forkserver
+
+    from softslip._forkserver import PRELOAD, preload_modules
+
+    assert preload_modules() == [PRELOAD] and preload_modules(dask=True) == ["distributed", PRELOAD]
+    with PoolExecutor(2) as ex:
+        states = [state for _, state in ex.imap_unordered(_worker_state, range(6))]
+    server = multiprocessing.forkserver._forkserver._forkserver_pid
+    assert server is not None and server != os.getpid()
+    for state in states:
+        assert state["ppid"] == server and state["pid"] != os.getpid()
+        assert state["warm"] is True and state["pinocchio"] is True
+        # the kernels of a paper-s1 step: the step's rates and the finger's rows at least
+        assert {"finger_rows", "paper_stage_rates"} <= set(state["kernels"])
