@@ -27,7 +27,7 @@ def test_serial_pool_and_local_cluster_give_identical_tables(tmp_path, make):
     assert serial.exit_code == 0 and len(serial.rows) == len(defn) == 4
     _run(defn, tmp_path / "j2", PoolExecutor(2))
     dask = DaskExecutor("local", workers=2, timeout_s=60)
-    pids, profiling, saturation = [], [], []
+    pids, profiling, saturation, stealing = [], [], [], []
 
     class Spy(DaskExecutor):  # record the worker processes to check the teardown
         def __enter__(self):
@@ -35,6 +35,7 @@ def test_serial_pool_and_local_cluster_give_identical_tables(tmp_path, make):
             pids.extend(self._client.run(os.getpid).values())
             profiling.extend(self._client.run(_profiler_running).values())
             saturation.append(self._client.run_on_scheduler(_worker_saturation))
+            stealing.append(self._client.run_on_scheduler(_stealing))
             return self
 
     dask.__class__ = Spy
@@ -45,7 +46,7 @@ def test_serial_pool_and_local_cluster_give_identical_tables(tmp_path, make):
         assert csv_without_wall(tmp_path / "j1") == csv_without_wall(tmp_path / other)
     # the local cluster's configuration (executors/dask_cluster.py): no statistical profiler in
     # the workers, and a scheduler that sends a one-thread worker one sample at a time
-    assert profiling == [False, False] and saturation == [1.0]
+    assert profiling == [False, False] and saturation == [1.0] and stealing == [False]
     # the LocalCluster's two worker processes are gone after the study
     assert len(set(pids)) == 2 and os.getpid() not in pids
     deadline = time.monotonic() + 30
@@ -60,6 +61,10 @@ def _profiler_running(dask_worker) -> bool:
 
 def _worker_saturation(dask_scheduler) -> float:
     return dask_scheduler.WORKER_SATURATION
+
+
+def _stealing(dask_scheduler) -> bool:
+    return "stealing" in dask_scheduler.extensions
 
 
 def _alive(pid: int) -> bool:

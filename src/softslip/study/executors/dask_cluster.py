@@ -17,6 +17,16 @@ per one-thread worker, so near the end of a study one worker can hold a queued s
 other is idle); for a remote scheduler, set ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``
 where ``dask scheduler`` starts.
 
+The local cluster's periodic housekeeping runs less often than Dask's defaults: the event-loop
+latency probe of each server every 1 s (default 20 ms), the nanny's check of its worker's memory
+every 1 s (100 ms), the dashboard's system monitor every 5 s (500 ms), and no work stealing (with
+one task per one-thread worker there is nothing to steal). Each wake-up takes the GIL from the
+simulation in a worker, and in the study's process (scheduler, nannies) it takes CPU from the two
+workers on a 2-core machine: an idle local cluster of two used 13 % of a core with the defaults
+and 3 % with these (``/proc`` CPU times over 10 s; benchmarks in docs/studies.md). For a remote
+cluster the same settings are environment variables of ``dask scheduler`` and ``dask worker``
+(docs/studies.md).
+
 The local cluster's nannies start their worker processes with the ``forkserver`` method
 (``distributed.worker.multiprocessing-method``) from softslip's fork server
 (:mod:`softslip._forkserver`), which has imported distributed and the simulation stack and
@@ -44,6 +54,11 @@ LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.scheduler.worker-saturation": 1.0,
     "distributed.worker.multiprocessing-method": "forkserver",
+    # the servers' housekeeping, from the defaults' 13 % of a core (idle cluster of two) to 3 %
+    "distributed.admin.tick.interval": "1s",  # event-loop latency probe (default 20 ms)
+    "distributed.worker.memory.monitor-interval": "1s",  # nanny's memory check (100 ms)
+    "distributed.admin.system-monitor.interval": "5s",  # dashboard's CPU/memory series (500 ms)
+    "distributed.scheduler.work-stealing": False,  # nothing to steal: one queued task per worker
 }
 
 
