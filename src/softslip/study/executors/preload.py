@@ -3,9 +3,9 @@
 ``-j N`` and ``--dask local`` start their worker processes from a ``forkserver``
 (:mod:`softslip.study.executors.server`). The server imports this module before it forks any
 worker: it imports the simulation stack (numpy, Pinocchio, numba, softslip's runner and study
-worker) and runs one short simulation of the built-in paper-s1 scenario in memory (a few steps,
-nothing written), which loads numba's cached kernels and fills the per-process caches a first
-run fills (the git state and dependency versions of the provenance block, the URDF verdicts).
+worker) and steps the built-in paper-s1 scenario in memory for a few steps (nothing written),
+which loads numba's cached kernels, and fills the per-process caches a first run fills (the git
+state and dependency versions of the provenance block, the URDF verdicts).
 A forked worker inherits all of it, so its first sample costs what its later samples cost, and
 the server does this work while the parent process is still parsing and validating the study.
 
@@ -22,14 +22,24 @@ WARM_T_END_S = 2e-3
 
 
 def warm() -> bool:
-    """Import the simulation stack and run the warm-up; False if anything failed."""
+    """Import the simulation stack and run the warm-up; False if anything failed.
+
+    The warm-up builds paper-s1 and steps it for :data:`WARM_T_END_S` (the compiled kernels load
+    on their first call), computes the provenance block once (its git state and dependency
+    versions are cached per process) and imports what the metrics import on first use. It skips
+    the run's summary: the metrics' dense path samples are per-sample work, not a one-off.
+    """
     try:
         import io
         import warnings
         from contextlib import redirect_stderr, redirect_stdout
 
-        from ...runner import run_scenario
+        from scipy.spatial import cKDTree  # noqa: F401 (the metrics' first call imports it)
+
+        from ...provenance import provenance
+        from ...runner import build_checked
         from ...scenario import load_scenario
+        from ...simulator import Simulator
         from .. import worker  # noqa: F401 (what a job's unpickling imports)
 
         scenario = load_scenario("paper-s1")
@@ -39,7 +49,9 @@ def warm() -> bool:
             io.StringIO()
         ):
             warnings.simplefilter("ignore")
-            run_scenario(scenario, None)
+            setup = build_checked(scenario)
+            Simulator(setup.system, setup.controller).run(setup.x0, setup.dt, setup.t_end)
+            provenance(setup.scenario.params)
     except Exception:  # a cold worker is slower, never wrong
         return False
     return True
