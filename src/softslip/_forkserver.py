@@ -33,6 +33,11 @@ def preload_modules(dask: bool = False) -> list[str]:
     return (["distributed"] if dask else []) + [PRELOAD]
 
 
+METHOD = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+"""The start method of the workers: ``forkserver`` where the platform has it (Linux, macOS),
+else ``spawn`` (every worker then imports and warms up by itself)."""
+
+
 def start(dask: bool = False) -> BaseContext:
     """Start the fork server (if it is not running) and return the ``forkserver`` context.
 
@@ -42,6 +47,8 @@ def start(dask: bool = False) -> BaseContext:
     once; the server imports its preload in the background, and the first worker's start waits
     for it.
     """
+    if METHOD != "forkserver":
+        return multiprocessing.get_context(METHOD)
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(preload_modules(dask))  # ignored by a server already running
     multiprocessing.forkserver.ensure_running()

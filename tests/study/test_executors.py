@@ -132,7 +132,10 @@ def test_pool_workers_are_forks_of_the_warm_fork_server():
     loaded by the server's warm-up run (executors/preload.py)."""
     import multiprocessing.forkserver
 
-    from softslip._forkserver import PRELOAD, preload_modules
+    from softslip._forkserver import METHOD, PRELOAD, preload_modules
+
+    if METHOD != "forkserver":
+        pytest.skip("no forkserver start method on this platform (workers are spawned)")
 
     assert preload_modules() == [PRELOAD] and preload_modules(dask=True) == ["distributed", PRELOAD]
     with PoolExecutor(2) as ex:

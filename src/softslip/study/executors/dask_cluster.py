@@ -45,6 +45,7 @@ import logging
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
+from ..._forkserver import METHOD as START_METHOD
 from ..._forkserver import start as start_fork_server
 from ..definition import StudyError
 from .base import Executor, WorkerLost
@@ -53,7 +54,7 @@ IN_FLIGHT_PER_THREAD = 2
 LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.scheduler.worker-saturation": 1.0,
-    "distributed.worker.multiprocessing-method": "forkserver",
+    "distributed.worker.multiprocessing-method": START_METHOD,
     # the servers' housekeeping, from the defaults' 13 % of a core (idle cluster of two) to 3 %
     "distributed.admin.tick.interval": "1s",  # event-loop latency probe (default 20 ms)
     "distributed.worker.memory.monitor-interval": "1s",  # nanny's memory check (100 ms)
