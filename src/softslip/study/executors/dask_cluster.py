@@ -17,6 +17,22 @@ per one-thread worker, so near the end of a study one worker can hold a queued s
 other is idle); for a remote scheduler, set ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``
 where ``dask scheduler`` starts.
 
+The local cluster's periodic housekeeping runs less often than Dask's defaults: the event-loop
+latency probe of each server every 1 s (default 20 ms), the nanny's check of its worker's memory
+every 1 s (100 ms), the dashboard's system monitor every 5 s (500 ms), and no work stealing (with
+one task per one-thread worker there is nothing to steal). Each wake-up takes the GIL from the
+simulation in a worker, and in the study's process (scheduler, nannies) it takes CPU from the two
+workers on a 2-core machine: an idle local cluster of two used 13 % of a core with the defaults
+and 3 % with these (``/proc`` CPU times over 10 s; benchmarks in docs/studies.md). For a remote
+cluster the same settings are environment variables of ``dask scheduler`` and ``dask worker``
+(docs/studies.md).
+
+The local cluster's nannies start their worker processes with the ``forkserver`` method
+(``distributed.worker.multiprocessing-method``) from softslip's fork server
+(:mod:`softslip._forkserver`), which has imported distributed and the simulation stack and
+warmed the compiled kernels once: a worker starts in a fraction of a second instead of paying
+Python's start and those imports itself (Dask's default, ``spawn``).
+
 A task whose worker dies is retried by Dask; a sample that kills workers repeatedly comes back as
 ``KilledWorker`` and becomes an ``error`` row. Any other failure of a task (a lost scheduler,
 softslip missing on a worker) stops the study with :class:`WorkerLost` without storing a row, so
@@ -29,6 +45,8 @@ import logging
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
+from ..._forkserver import METHOD as START_METHOD
+from ..._forkserver import start as start_fork_server
 from ..definition import StudyError
 from .base import Executor, WorkerLost
 
@@ -36,6 +54,12 @@ IN_FLIGHT_PER_THREAD = 2
 LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.worker.multiprocessing-method": START_METHOD,
+    # the servers' housekeeping, from the defaults' 13 % of a core (idle cluster of two) to 3 %
+    "distributed.admin.tick.interval": "1s",  # event-loop latency probe (default 20 ms)
+    "distributed.worker.memory.monitor-interval": "1s",  # nanny's memory check (100 ms)
+    "distributed.admin.system-monitor.interval": "5s",  # dashboard's CPU/memory series (500 ms)
+    "distributed.scheduler.work-stealing": False,  # nothing to steal: one queued task per worker
 }
 
 
@@ -69,6 +93,9 @@ class DaskExecutor(Executor):
 
         try:
             if self.address == "local":
+                # the nannies fork their workers from softslip's warm fork server (started
+                # early by `softslip sweep`, else here), which preloads distributed too
+                start_fork_server(dask=True)
                 # the scheduler reads it here, the nannies copy it into their workers
                 with dask.config.set(LOCAL_CLUSTER_CONFIG):
                     self._cluster = LocalCluster(
