@@ -15,7 +15,8 @@ without a change here):
 and writes docs/friction-laws.md and its figures (docs/figures/friction-laws-*.png) atomically.
 ``--quick`` runs a reduced version (short runs, coarse grids) to check the generator, not for
 numbers. The slow part is the paper scenarios with the patch law at the tip (the disc's gauge is
-solved at every step); about 10 minutes in all on one core.
+solved at every step, compiled: softslip._law_kernels); 183 s in all on the shared 2-core
+development machine under load 8 (about 10 minutes before the law kernels).
 """
 
 from __future__ import annotations
