@@ -194,8 +194,10 @@ def test_an_unexpected_error_inside_the_simulation_is_a_status_and_keeps_the_rec
     calls = {"n": 0}
 
     def flaky(self, *args, **kwargs):
+        # System.solve runs at least once per grid step (the Table-1 solve of each grid point;
+        # the RK4 stages call System.stage_rates), so the 21st call falls inside the 50 steps
         calls["n"] += 1
-        if calls["n"] > 200:
+        if calls["n"] > 20:
             raise RuntimeError("pinocchio: something odd")
         return real(self, *args, **kwargs)
 
