@@ -78,6 +78,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
                 ["tests/test_paper_defaults.py", "tests/control/test_robust_controller.py", _SLOW]),
     "contact": (["src/softslip/contact/*"],
                 ["tests/test_contact_layer.py", "tests/test_coupled_system.py",
+                 "tests/test_patch_law.py", "tests/test_lugre.py",
                  "tests/test_paper_s2_band.py", "tests/test_simulator_branches.py",
                  "tests/test_guards.py"]),
     "control": (["src/softslip/control/*"],
@@ -87,16 +88,19 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
                  "tests/control/test_robust_controller.py", _SLOW]),
     "finger": (["src/softslip/robot/finger.py"],
                ["tests/robot/test_closed_form_dynamics.py", "tests/robot/test_loader.py",
+                "tests/test_kernels.py",
                 "tests/test_paper_defaults.py", "tests/test_damped_inverse.py",
                 "tests/test_users_meet.py", "tests/test_coupled_system.py"]),
     "system": (["src/softslip/system.py"],
                ["tests/test_coupled_system.py", "tests/test_contact_layer.py",
+                "tests/test_kernels.py",
                 "tests/test_paper_defaults.py", "tests/test_simulator_branches.py",
                 "tests/test_guards.py", "tests/test_slide.py"]),
     # the simulator's own tests (branches, stops, the slide closed forms, the contact layer's
     # stick/slip runs) and paper-s2's friction band (the only run that crosses a band edge)
     "simulator": (["src/softslip/simulator.py"],
                   ["tests/test_simulator_branches.py", "tests/test_guards.py",
+                   "tests/test_kernels.py", "tests/test_lugre.py",
                    "tests/test_slide.py", "tests/test_contact_layer.py",
                    "tests/test_paper_s2_band.py"]),
     # not in issue 16's list of core modules; run it by name
