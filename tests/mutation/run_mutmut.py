@@ -196,13 +196,18 @@ def _module_of(name: str) -> str | None:
     return None
 
 
-def count_mutants(out: Path, modules: list[str], worktree: bool) -> dict[str, list[str]]:
-    """Every mutant name of ``modules``, generated once in ``out/count``."""
+def count_mutants(out: Path, modules: list[str], worktree: bool,
+                  names_from: Path | None = None) -> dict[str, list[str]]:
+    """Every mutant name of ``modules``, generated once in ``out/count`` (or read from the
+    ``count`` folder of an earlier call on the same commit, ``names_from``)."""
     work = out / "count"
-    _copy_tree(work, worktree)
-    files = [f for m in modules for f in MODULES[m][0]]
-    _configure(work, files, ["tests/test_tip_law.py"])  # a fast selection: only generation counts
-    _mm(work, "run", "softslip.__none__.x__none__mutmut_0", log="generate.log")
+    if names_from is not None:
+        work = names_from / "count"
+    else:
+        _copy_tree(work, worktree)
+        files = [f for m in modules for f in MODULES[m][0]]
+        _configure(work, files, ["tests/test_tip_law.py"])  # fast: only generation counts
+        _mm(work, "run", "softslip.__none__.x__none__mutmut_0", log="generate.log")
     names: dict[str, list[str]] = {m: [] for m in modules}
     for name in _results(work):
         module = _module_of(name)
@@ -284,6 +289,10 @@ def main(argv: list[str] | None = None) -> int:
                         "test outside the fast selection kills a survivor)")
     p.add_argument("--collect", action="store_true",
                    help="do not run: read the statuses of an earlier (or interrupted) run in OUT")
+    p.add_argument("--names-from", type=Path,
+                   help="reuse the mutant names counted by an earlier call (its --out) on the same "
+                        "commit instead of generating every mutant again (another module set "
+                        "run in parallel)")
     p.add_argument("--worktree", action="store_true",
                    help="copy the working tree instead of HEAD (to check tests not yet committed)")
     a = p.parse_args(argv)
@@ -308,7 +317,14 @@ def main(argv: list[str] | None = None) -> int:
         # the split is always over every core module (plus any extra named), so a module's
         # sample does not depend on which other modules this call runs
         pool_modules = list(dict.fromkeys([*CORE, *modules]))
-        names = count_mutants(out, pool_modules, a.worktree)
+        if a.names_from is not None:
+            done = (a.names_from / "commit.txt").read_text(encoding="utf-8").strip()
+            same = subprocess.run(["git", "-C", str(REPO), "diff", "--quiet", done.split()[0],
+                                   "HEAD", "--", "src/"]).returncode == 0
+            if a.worktree or " " in done or not same:
+                p.error(f"--names-from {a.names_from} counted commit {done!r}, whose src/ is "
+                        f"not that of {commit!r}")
+        names = count_mutants(out, pool_modules, a.worktree, a.names_from)
         counts = {m: len(v) for m, v in names.items()}
         alloc = allocate(counts, a.total, a.min_per_module)
         samples = {}
