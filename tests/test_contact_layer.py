@@ -292,6 +292,66 @@ def test_static_torque_push_inside_both_surfaces_is_exact_stiction(make_coupled,
     assert np.all(a["v_o"] == 0.0)
 
 
+def test_contacts_at_rest_but_not_flagged_stuck_are_held_exactly_like_flagged_ones(
+        make_coupled, undamped_finger):
+    """The static hold above started with stuck = (False, False): both twists are exactly zero,
+    so Table 1 finds both contacts stationary at the first solve, and from then on they are
+    held like stuck contacts (the stick projection keeps their slip exactly zero): the box
+    must not move by a single bit. (Survivor of the sampled mutmut run: the stuck flags not
+    updated from Table 1's stationary modes; the box then creeps by round-off and slips.)"""
+    f_push = 0.1 * np.array([math.cos(0.7), math.sin(0.7)])
+    cs, tau = _static_hold(make_coupled, undamped_finger, f_push, 0.5)
+    run = Simulator(cs.system, ConstantTorque(tau)).run(
+        InitialState(cs.q0, np.zeros(3), cs.qo0, np.zeros(3), stuck=(False, False)), 1e-3, 0.05)
+    a = run.arrays
+    assert run.ok, run.status
+    assert np.all(a["state_c"] == STAT) and np.all(a["state_g"] == STAT)
+    assert np.array_equal(a["q_o"], np.tile(cs.qo0, (len(a["t"]), 1)))
+    assert np.all(a["v_o"] == 0.0)
+    assert run.n_events == 0  # no slip-to-stick event: they never slipped
+
+
+def test_a_sampled_torque_recorded_at_t_k_is_the_one_held_over_the_step(make_coupled,
+                                                                        undamped_finger):
+    """A digital drive (zero-order hold): its torque changes only at a step end, where it bumps
+    its ``version`` (the controllers' convention for "my output changed"). The static hold of
+    the test above plus a small alternating push, 1e-3 of tau, keeps both contacts stationary
+    (B well below 1), so every grid step ends at a state the simulator has already solved;
+    the torque recorded at t_k must still be the drive's value for step k (exactly: K = 0, so
+    tau = tau_0), not the one it had when that state was first solved (step k - 1's).
+    (Survivor of the sampled mutmut run: the kept solve reused without the drive's version.)"""
+    from softslip.control import Drive, DriveOutput
+
+    f_push = 0.1 * np.array([math.cos(0.7), math.sin(0.7)])
+    cs, tau = _static_hold(make_coupled, undamped_finger, f_push, 0.5)
+    delta = 1e-3 * tau
+
+    class Sampled(Drive):
+        def reset(self):
+            self.k, self.version = 0, 0
+
+        def value(self, k):
+            return tau + (k % 2) * delta
+
+        def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z, slip):
+            return DriveOutput(self.value(self.k), np.zeros((3, 4)), np.full(3, np.nan),
+                               np.full(2, np.nan), float("nan"))
+
+        def step_end(self, t, sol):
+            self.k += 1
+            self.version += 1
+
+    drive = Sampled()
+    run = Simulator(cs.system, drive).run(
+        InitialState(cs.q0, np.zeros(3), cs.qo0, np.zeros(3)), 1e-3, 0.05)
+    assert run.ok, run.status
+    a = run.arrays
+    assert np.all(a["state_c"] == STAT) and np.all(a["state_g"] == STAT)
+    assert drive.k == run.n_steps == 50
+    for k in range(len(a["t"])):
+        np.testing.assert_array_equal(a["tau"][k], drive.value(k), err_msg=f"t_{k}")
+
+
 def test_static_torque_push_just_outside_the_ground_surface_slides_the_ground(make_coupled,
                                                                              undamped_finger):
     """B_g = 1.02 and B_c = 0.36 for the intended push: the ground must go incipient."""

@@ -171,6 +171,17 @@ def test_exact_torque_satisfies_eq_19_and_declines_a_near_singular_jacobian() ->
     J_t = np.diag([1.0, 1.0, 1e-4])  # sigma_3 below sigma_min: the SVD path decides
     assert not K.exact_torque(J_t, np.ones(3), np.eye(4), np.zeros(4), np.ones((4, 4)), 1e-3,
                               qdd, W, tau, Km)
+    # any J_t with sigma_3 below sigma_min, in any orientation, is declined (the bound never
+    # overstates sigma_3): U diag(s) V^T with random rotations and s_3 = 0.3 sigma_min. (A
+    # survivor of the sampled kernel mutants read one entry of J_t from the wrong row in the
+    # bound; the diagonal case above cannot see that.)
+    for _ in range(50):
+        U, _ = np.linalg.qr(rng.standard_normal((3, 3)))
+        V, _ = np.linalg.qr(rng.standard_normal((3, 3)))
+        J_t = U @ np.diag([rng.uniform(0.5, 2.0), rng.uniform(0.05, 0.5), 3e-4]) @ V.T
+        assert np.linalg.svd(J_t, compute_uv=False)[-1] < 1e-3
+        assert not K.exact_torque(J_t, np.ones(3), np.eye(4), np.zeros(4), np.ones((4, 4)),
+                                  1e-3, qdd, W, tau, Km)
 
 
 def test_compiled_paper_controller_stage_equals_its_python_output(setup) -> None:

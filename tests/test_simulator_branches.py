@@ -138,6 +138,61 @@ def test_more_sub_steps_than_the_limit_stop_the_run_as_chattering(sliding_box, m
         np.testing.assert_array_equal(a[key], full.arrays[key][: len(a["t"])])
 
 
+# ---------------------------------------------------------------------------- friction bands
+def test_a_band_the_box_never_reaches_changes_nothing(box, sliding_box):
+    """The thrown box of the tests above sticks 0.1 s in, a few cm from the origin; a band
+    5 m away must not change its records by a bit, nor its one stick event. (Survivor of the
+    sampled mutmut run: the band search of a trial that ends in a stick event bounded by the
+    event's state instead of its time; it raised inside the run.)"""
+    from softslip.contact import FrictionRegion
+
+    system, x0 = sliding_box
+    banded = System(box, Contact("ground", mu=0.1, lam=box.lambda_g,
+                                 regions=(FrictionRegion(5.0, 6.0, 0.3),)))
+    plain = Simulator(system).run(x0, 1e-3, 0.15)
+    run = Simulator(banded).run(x0, 1e-3, 0.15)
+    assert plain.ok and run.ok, (plain.status, run.status)
+    assert run.n_events == plain.n_events == 1
+    assert run.extra["n_friction_region_events"] == 0
+    for key, arr in plain.arrays.items():
+        np.testing.assert_array_equal(run.arrays[key], arr, err_msg=key)
+
+
+def test_a_box_sliding_across_a_band_edge_20_m_out_meets_the_closed_form(box):
+    """Pure translation in +y from 1 cm before the edge y = 20 m of a band (20, 30) m with
+    mu = 0.3 (0.1 outside): a constant deceleration mu_1 g up to the edge (located inside its
+    grid step), mu_2 g after it, then a stop: v(t) and y(t) are piecewise parabolas. RK4 is
+    exact on each piece, so the records meet the closed form to the event tolerance (1e-12 s)
+    times the speeds and the round-off of y ~ 20 (ulp 3.6e-15 m): the bounds, 1e-9, leave a
+    margin of 1e3 over that. The state lands just past the edge (1e-15 |b|, above half an ulp
+    of 20 m): a nudge lost below the float spacing there keeps the rest of that grid step on
+    mu_1, which moves the stop by ~1e-4 m. (Survivors of the sampled mutmut run: the nudge
+    without its |b| scale, or divided by it.)"""
+    from softslip.contact import FrictionRegion
+
+    mu1, mu2, v0, gap = 0.1, 0.3, 0.3, 0.01
+    system = System(box, Contact("ground", mu=mu1, lam=box.lambda_g,
+                                 regions=(FrictionRegion(20.0, 30.0, mu2),)))
+    x0 = InitialState(np.zeros(0), np.zeros(0), np.array([0.0, 20.0 - gap, 0.0]),
+                      np.array([0.0, v0, 0.0]), stuck=(False, False))
+    run = Simulator(system).run(x0, 1e-3, 0.2)
+    assert run.ok, run.status
+    assert run.extra["n_friction_region_events"] == 1 and run.n_events == 1
+    a1, a2 = mu1 * box.g, mu2 * box.g
+    t1 = (v0 - math.sqrt(v0 * v0 - 2.0 * a1 * gap)) / a1  # reaches the edge
+    v1 = v0 - a1 * t1
+    t_stop = t1 + v1 / a2
+    t = run.arrays["t"]
+    v = np.where(t < t1, v0 - a1 * t, np.maximum(v1 - a2 * (t - t1), 0.0))
+    y = np.where(t < t1, 20.0 - gap + v0 * t - 0.5 * a1 * t * t,
+                 20.0 + v1 * np.minimum(t - t1, t_stop - t1)
+                 - 0.5 * a2 * np.minimum(t - t1, t_stop - t1) ** 2)
+    assert t[-1] > t_stop + 0.05  # the run ends at rest
+    np.testing.assert_allclose(run.arrays["v_o"][:, 1], v, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(run.arrays["q_o"][:, 1], y, rtol=0, atol=1e-9)
+    assert np.all(run.arrays["q_o"][:, [0, 2]] == 0.0) and np.all(run.arrays["v_o"][:, [0, 2]] == 0.0)
+
+
 # ---------------------------------------------------------------------------- stop checks
 @pytest.fixture()
 def held_tip(make_coupled):
@@ -244,12 +299,20 @@ def test_reusing_the_grid_solve_for_the_first_stage_saves_solves_and_changes_not
     assert n_again - n_reused >= 0.5 * reused.n_steps, (n_reused, n_again)
 
 
+@pytest.mark.parametrize("mu_g", [0.01, 0.5])
 @pytest.mark.parametrize("reading", ["same-step", "delayed"])
-def test_the_solve_cache_changes_nothing(make_coupled, reading):
+def test_the_solve_cache_changes_nothing(make_coupled, reading, mu_g):
     """The simulator keeps the last solve and reuses it when time, state, contact flags and the
     controller's version match. With the delayed sensor the controller's output changes at
     every step end (it bumps its version), so a kept solve is stale there. Either way the
-    records must be bit-identical to a simulator that keeps nothing."""
+    records must be bit-identical to a simulator that keeps nothing.
+
+    A solve is kept only at a step end with a stationary contact. With mu_g = 0.5 the box stays
+    stuck under the sliding tip for the whole run (asserted), so every step ends on a kept
+    solve: a reuse that ignored the controller's version (delayed reading: the stale F_c of
+    t_k-1 in tau), or reused the kept solve's rates for the next first RK4 stage (they were
+    solved with the previous step's frozen slip direction of the tip), changes the records
+    (survivors of the sampled mutmut runs)."""
     from softslip.control import Gains, LinePath
     from softslip.simulator import InitialState
 
@@ -262,7 +325,7 @@ def test_the_solve_cache_changes_nothing(make_coupled, reading):
         def _cache(self, value):
             pass
 
-    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.01)
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=mu_g)
     xy = (float(cs.qo0[0]), float(cs.qo0[1]))
     terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
     v_r = np.linalg.solve(terms.J_t, np.array([0.03, 0.0, 0.0]))
@@ -276,6 +339,10 @@ def test_the_solve_cache_changes_nothing(make_coupled, reading):
         runs[cls] = run
     if reading == "delayed":
         assert ctrl.version >= 50  # one bump per step end
+    a = runs[Simulator].arrays
+    if mu_g == 0.5:
+        assert np.all(a["state_g"] == STAT) and np.all(a["state_c"][1:] == SLIP)
+        assert np.ptp(a["F_c"][:, 0]) > 0.0  # the delayed reading changes from step to step
     for key, arr in runs[Simulator].arrays.items():
         np.testing.assert_array_equal(arr, runs[KeepsNothing].arrays[key], err_msg=key)
 

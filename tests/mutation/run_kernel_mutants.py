@@ -23,7 +23,8 @@ way, one compiled module per mutant:
 4. Status: ``killed`` (a test failed), ``killed (compile)`` (a test failed and the output names
    a numba typing/lowering error: the mutant is not valid nopython code; it counts as killed
    because a test does fail, at the first call of the kernel, which is what a user would
-   see), ``timeout`` (the selection ran longer than ``--timeout`` s; counted as killed, as
+   see), ``killed (crash, signal N)`` (the test process died: nopython code does not check
+   array bounds, so a mutated index can abort or segfault it; the suite fails), ``timeout`` (the selection ran longer than ``--timeout`` s; counted as killed, as
    mutmut does) or ``survived``. First the unmutated tree runs once: it must pass.
 
 Outputs under ``--out``: ``kernels.tsv`` (name, status, seconds), ``kernels-survivors.md``
@@ -54,7 +55,8 @@ REPO = Path(__file__).resolve().parents[2]
 KERNELS = "src/softslip/_kernels.py"
 DECORATOR = re.compile(r"^(@njit\(cache=True\))\n(def (\w+)\()", re.M)
 # the tests that call every kernel against an independent computation (test_kernels), and the
-# step-path runs: Table 1 / Eq. 26 (coupled system) and the simulator's branches (projection at stick events, the paper controller's stage)
+# step-path runs: Table 1 / Eq. 26 (coupled system) and the simulator's branches (projection
+# at stick events, the paper controller's stage)
 TESTS = ["tests/test_kernels.py", "tests/test_coupled_system.py", "tests/test_simulator_branches.py"]
 _COMPILE_ERR = re.compile(r"numba\.core\.errors\.(TypingError|LoweringError|UnsupportedError)"
                           r"|NumbaError|Failed in nopython mode pipeline")
@@ -138,6 +140,8 @@ def run_one(work: Path, code: str, tests: list[str], timeout: float) -> tuple[st
     log = proc.stdout + proc.stderr
     if proc.returncode == 0:
         return "survived", dt, log
+    if proc.returncode < 0:  # the test process died on a signal (numba does not check bounds)
+        return f"killed (crash, signal {-proc.returncode})", dt, log
     if proc.returncode not in (1, 2):
         return f"other (rc {proc.returncode})", dt, log
     return ("killed (compile)" if _COMPILE_ERR.search(log) else "killed"), dt, log
