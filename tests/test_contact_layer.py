@@ -296,9 +296,10 @@ def test_contacts_at_rest_but_not_flagged_stuck_are_held_exactly_like_flagged_on
         make_coupled, undamped_finger):
     """The static hold above started with stuck = (False, False): both twists are exactly zero,
     so Table 1 finds both contacts stationary at the first solve, and from then on they are
-    held like stuck contacts (the stick projection keeps their slip exactly zero): the box
-    must not move by a single bit. (Survivor of the sampled mutmut run: the stuck flags not
-    updated from Table 1's stationary modes; the box then creeps by round-off and slips.)"""
+    held like stuck contacts: the box must not move by a single bit, and nothing slips.
+    (Written for a survivor of the sampled mutmut run, the stuck flags not updated from
+    Table 1's stationary modes; it does not kill it: the twists stay exactly zero here even
+    without the flags, see docs/testing.md.)"""
     f_push = 0.1 * np.array([math.cos(0.7), math.sin(0.7)])
     cs, tau = _static_hold(make_coupled, undamped_finger, f_push, 0.5)
     run = Simulator(cs.system, ConstantTorque(tau)).run(

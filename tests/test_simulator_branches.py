@@ -310,9 +310,7 @@ def test_the_solve_cache_changes_nothing(make_coupled, reading, mu_g):
     A solve is kept only at a step end with a stationary contact. With mu_g = 0.5 the box stays
     stuck under the sliding tip for the whole run (asserted), so every step ends on a kept
     solve: a reuse that ignored the controller's version (delayed reading: the stale F_c of
-    t_k-1 in tau), or reused the kept solve's rates for the next first RK4 stage (they were
-    solved with the previous step's frozen slip direction of the tip), changes the records
-    (survivors of the sampled mutmut runs)."""
+    t_k-1 in tau) changes the records (survivor of the seed-16 mutmut run)."""
     from softslip.control import Gains, LinePath
     from softslip.simulator import InitialState
 

@@ -56,8 +56,10 @@ KERNELS = "src/softslip/_kernels.py"
 DECORATOR = re.compile(r"^(@njit\(cache=True\))\n(def (\w+)\()", re.M)
 # the tests that call every kernel against an independent computation (test_kernels), and the
 # step-path runs: Table 1 / Eq. 26 (coupled system) and the simulator's branches (projection
-# at stick events, the paper controller's stage)
-TESTS = ["tests/test_kernels.py", "tests/test_coupled_system.py", "tests/test_simulator_branches.py"]
+# at stick events, the paper controller's stage); and the finger's terms against the Lagrange
+# closed form (J' q' by finite differences: finger_rows), added after the seed-19 run
+TESTS = ["tests/test_kernels.py", "tests/robot/test_closed_form_dynamics.py",
+         "tests/test_coupled_system.py", "tests/test_simulator_branches.py"]
 _COMPILE_ERR = re.compile(r"numba\.core\.errors\.(TypingError|LoweringError|UnsupportedError)"
                           r"|NumbaError|Failed in nopython mode pipeline")
 
