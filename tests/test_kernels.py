@@ -182,6 +182,11 @@ def test_exact_torque_satisfies_eq_19_and_declines_a_near_singular_jacobian() ->
         assert np.linalg.svd(J_t, compute_uv=False)[-1] < 1e-3
         assert not K.exact_torque(J_t, np.ones(3), np.eye(4), np.zeros(4), np.ones((4, 4)),
                                   1e-3, qdd, W, tau, Km)
+    # and with entries above 1 (the bound's |J_t|_F^2 is a sum of squares, of any size: a
+    # survivor squared all but one entry)
+    for diag in ([1.0, 10.0, 5e-4], [10.0, 1.0, 5e-4], [5e-4, 1.0, 10.0]):
+        assert not K.exact_torque(np.diag(diag), np.ones(3), np.eye(4), np.zeros(4),
+                                  np.ones((4, 4)), 1e-3, qdd, W, tau, Km)
 
 
 def test_compiled_paper_controller_stage_equals_its_python_output(setup) -> None:

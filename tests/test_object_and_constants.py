@@ -142,3 +142,16 @@ def test_an_object_pinocchio_cannot_build_is_refused_naming_the_file(tmp_path, m
     with pytest.raises(po.ModelError, match=re.escape(f"{path}: Pinocchio could not build the "
                                                       "object: joint 'theta' has no child")):
         load_object(path)
+
+
+@pytest.mark.parametrize("field", ["a", "b", "W"])
+@pytest.mark.parametrize("value", [0.0, -0.05, float("nan"), float("inf")])
+def test_a_bad_object_size_is_refused_naming_the_field(box, field, value):
+    """The footprint a x b and the height W must be finite and > 0; the error names the field
+    and the value. (Survivor of the seed-19 mutmut run: the message dropped.)"""
+    from softslip.planar_object import PlanarObject
+
+    sizes = {"a": box.a, "b": box.b, "W": box.W, field: value}
+    with pytest.raises(ParameterError,
+                       match=rf"object size {field} must be a finite number > 0 m, got {value!r}"):
+        PlanarObject(box.model, sizes["a"], sizes["b"], sizes["W"], box.urdf_path)
