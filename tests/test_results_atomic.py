@@ -102,3 +102,28 @@ def test_check_run_id_pairs_the_two_files_of_one_run(tmp_path, summary, npz_id, 
             results.check_run_id(tmp_path, summary, npz_id)
     else:
         results.check_run_id(tmp_path, summary, npz_id)
+
+
+def test_write_run_replaces_a_run_folder_only_when_told_and_writes_paths_as_text(tmp_path):
+    """A second write_run into a folder that holds a run is refused naming the folder and
+    --overwrite; with overwrite=True it replaces the run whole (the new run id in both files).
+    A Path in the summary is written as its text. (Survivors of the seed-19 mutmut run: the
+    overwrite flag not passed on to the run folder; a Path written as "None".)"""
+    import json
+    from pathlib import Path
+
+    from softslip.errors import OutputError
+
+    arrays = results.contract_records(3, 2)
+    out = tmp_path / "run"
+    first = results.write_run(out, arrays, {"scenario": Path("/a/b/c.toml")})
+    s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert s["scenario"] == "/a/b/c.toml" and s["run_id"] == first
+    with pytest.raises(OutputError, match=r"exists and is not empty; pass --overwrite"):
+        results.write_run(out, arrays, {"n": 1})
+    second = results.write_run(out, arrays, {"n": 2}, overwrite=True)
+    assert second != first
+    s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert s == {"n": 2, "run_id": second}
+    with np.load(out / "result.npz") as z:
+        assert str(z["run_id"]) == second
