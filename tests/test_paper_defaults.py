@@ -175,6 +175,8 @@ def test_perturbed_links_have_the_thin_rod_inertia_of_their_new_length_and_mass(
     tip_offset = pert.model.frames[pert.model.getFrameId("tip")].placement.translation
     assert np.linalg.norm(tip_offset) == pytest.approx(0.20 * 0.8, rel=1e-12)
     assert np.linalg.norm(pert.model.jointPlacements[3].translation) == pytest.approx(0.3)
+    # its provenance names the nominal finger and both scales (seed-19 survivor: dropped)
+    assert pert.source == f"{finger.source} (lengths x {ls}, masses x {ms})"
 
 
 def test_a_perturbed_finger_keeps_its_locked_joints_and_base_pose():
