@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -301,3 +302,53 @@ def test_the_reported_joint_torques_satisfy_the_fingers_equation_of_motion(make_
     assert np.abs(t.J[:, :n].T @ sol.F_c).max() > 1e-3  # the contact term matters
     rhs = t.M[:n, :] @ sol.qdd + t.h[:n] - t.J[:, :n].T @ sol.F_c
     np.testing.assert_allclose(sol.tau, rhs, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+def test_a_joint_without_inertia_or_effect_on_the_contact_is_a_singular_eq_26(make_coupled):
+    """A joint with a zero column of M and of J (no inertia, no effect on the contact) leaves its
+    acceleration undetermined: Eq. 26 has a zero column. The compiled elimination meets an exactly
+    zero pivot and gives up; System.solve then hands the same system to LAPACK, whose
+    LinAlgError the simulator reports as a singular system."""
+    cs = make_coupled(N_ini=0.05)
+    v0 = np.zeros(3)
+    t = cs.system.finger_terms(cs.q0, v0)[0]
+    M, J = t.M.copy(), t.J.copy()
+    M[:, 1] = M[1, :] = 0.0
+    J[:, 1] = 0.0
+    terms = dataclasses.replace(t, M=M, J=J, h=t.h.copy(), Jdot_v=t.Jdot_v.copy(),
+                                J_t=t.J_t.copy(), Jt_dot_v=t.Jt_dot_v.copy(),
+                                p_tip=t.p_tip.copy(), omega=t.omega.copy())
+    tau0, K = np.zeros(3), np.zeros((3, 4))
+    for frozen in (((SLIP, SLIP), (np.array([1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]))),
+                   ((INC, STAT), (np.array([0.0, 0.02, 0.0]), np.zeros(3)))):
+        with pytest.raises(np.linalg.LinAlgError, match="Singular matrix"):
+            cs.system.solve(cs.q0, v0, cs.qo0, v0, tau0, K, (False, False), frozen, terms=terms)
+
+
+def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
+    """System.n_solves (softslip bench's solves per step) against an independent count: every
+    call of the compiled assembly and every compiled stage that solved Eq. 26 (a stage that gives
+    up hands its state to the uncompiled path, which solves and counts it)."""
+    from softslip import _kernels
+
+    counts = {"solved": 0}
+
+    def counting(name, solved_if):
+        fn = getattr(_kernels, name)
+
+        def wrapper(*args):
+            code = fn(*args)
+            counts["solved"] += solved_if(code)
+            return code
+
+        monkeypatch.setattr(_kernels, name, wrapper)
+
+    counting("assemble_solve", lambda code: 1)
+    counting("stage_rates", lambda code: code == 0)
+    counting("paper_stage_rates", lambda code: code == 0)
+    cs = make_coupled(N_ini=0.05)
+    run = _closed_loop(cs, t_end=0.02, dt=1e-3)
+    assert run.ok, run.status
+    assert counts["solved"] > 4 * 20  # at least one RK4 step of 4 stages per grid step
+    assert cs.system.n_solves == counts["solved"]

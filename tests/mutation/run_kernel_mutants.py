@@ -124,13 +124,16 @@ def _copy_head(dest: Path) -> None:
         tar.extractall(dest, filter="data")
 
 
-def run_one(work: Path, code: str, tests: list[str], timeout: float) -> tuple[str, float, str]:
+def run_one(work: Path, code: str, tests: list[str], timeout: float,
+            boundscheck: bool = False) -> tuple[str, float, str]:
     (work / KERNELS).write_text(code, encoding="utf-8")
     for pyc in (work / "src" / "softslip").rglob("__pycache__"):
         shutil.rmtree(pyc, ignore_errors=True)
     with tempfile.TemporaryDirectory(prefix="kmut-numba-") as cache:
         env = dict(os.environ, PYTHONPATH=str(work / "src"), NUMBA_CACHE_DIR=cache,
                    PYTHONDONTWRITEBYTECODE="1")
+        if boundscheck:  # an index outside an array raises IndexError instead of reading on
+            env["NUMBA_BOUNDSCHECK"] = "1"
         t0 = time.monotonic()
         try:
             proc = subprocess.run(
@@ -159,6 +162,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--nice", type=int, default=15)
     p.add_argument("--mutants", nargs="+", help="run exactly these mutants")
     p.add_argument("--list", action="store_true", help="print the mutant count per kernel, run nothing")
+    p.add_argument("--boundscheck", action="store_true",
+                   help="compile with NUMBA_BOUNDSCHECK=1 (an out-of-bounds index raises "
+                        "IndexError; by default nopython code reads on, undefined behaviour)")
+    p.add_argument("--grep", help="print the names of the mutants whose diff contains this text")
     a = p.parse_args(argv)
     out = a.out.resolve()
     if out == REPO or REPO in out.parents:
@@ -167,6 +174,12 @@ def main(argv: list[str] | None = None) -> int:
         os.nice(a.nice)
     source = _source()
     every = mutants(source)
+    if a.grep:
+        for name in sorted(every):
+            diff = difflib.unified_diff(source.splitlines(True), every.code(name).splitlines(True))
+            if any(line[0] == "+" and a.grep in line for line in diff):
+                print(name)
+        return 0
     if a.list:
         per = collections.Counter(n.split(".x_")[1].rsplit("__mutmut_", 1)[0] for n in every)
         print(len(every), dict(per))
@@ -188,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
     _copy_head(work)
     print(f"{len(every)} kernel mutants, {len(sample)} sampled (seed {a.seed}); commit {head}",
           flush=True)
-    status, dt, log = run_one(work, source, a.tests, a.timeout)
+    status, dt, log = run_one(work, source, a.tests, a.timeout, a.boundscheck)
     if status != "survived":
         (out / "baseline.log").write_text(log, encoding="utf-8")
         sys.exit(f"the unmutated kernels fail the selection ({status}): see {out / 'baseline.log'}")
@@ -196,7 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[tuple[str, str, float]] = []
     surv = [f"# Kernel survivors (commit {head}, seed {a.seed})", ""]
     for name in sample:
-        status, dt, log = run_one(work, code := every.code(name), a.tests, a.timeout)
+        status, dt, log = run_one(work, code := every.code(name), a.tests, a.timeout,
+                                  a.boundscheck)
         rows.append((name, status, dt))
         print(f"{name}\t{status}\t{dt:.0f}", flush=True)
         (out / "kernels.tsv").write_text("".join(f"{n}\t{s}\t{t:.1f}\n" for n, s, t in rows),

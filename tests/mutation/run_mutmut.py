@@ -94,6 +94,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "system": (["src/softslip/system.py"],
                ["tests/test_coupled_system.py", "tests/test_contact_layer.py",
                 "tests/test_kernels.py", "tests/test_patch_law.py",  # the Python-row law path
+                "tests/test_law_kernels.py",  # compiled stage against the solution path, per law
                 "tests/test_paper_defaults.py", "tests/test_simulator_branches.py",
                 "tests/test_guards.py", "tests/test_slide.py"]),
     # the simulator's own tests (branches, stops, the slide closed forms, the contact layer's
