@@ -413,3 +413,25 @@ def test_the_object_alone_books_only_ground_friction_work(box):
     ke = 0.5 * (box.mass * (v[:, 0] ** 2 + v[:, 1] ** 2) + box.I_o * v[:, 2] ** 2)
     assert e[-1, 2] < -1e-3  # friction took energy out
     np.testing.assert_allclose(ke - ke[0], e[:, 2], rtol=1e-9, atol=1e-12)
+
+
+def test_a_bad_friction_coefficient_is_refused_naming_the_contact():
+    with pytest.raises(ParameterError, match="tip friction coefficient mu must be"):
+        Contact("tip", mu=-0.1, lam=0.01)
+    with pytest.raises(ParameterError, match="ground friction coefficient mu must be"):
+        Contact("ground", mu=float("nan"), lam=0.01)
+
+
+def test_ellipsoid_max_dissipation_of_an_almost_immobile_contact_is_the_closed_form():
+    """G = g I with g tiny (a very heavy object) and the free slip acceleration a0 along x: the
+    maximum-dissipation wrench is -mu N along x whatever g (f = -(g + nu W^-1)^-1 a0, on the
+    ellipsoid). The search for nu must bracket the root from |a0| / (mu N), not from |G|."""
+    lam = 0.02
+    for g in (1.0, 1e-6, 1e-14):
+        f = LAW.max_dissipation_wrench(np.array([2.0, 0.0, 0.0]), g * np.eye(3), 0.5, 1.0, lam)
+        assert f is not None, g
+        np.testing.assert_allclose(f, [-0.5, 0.0, 0.0], rtol=1e-9, atol=1e-12)
+    # no friction capacity (mu N = 0): no wrench on a surface of size zero; the system keeps
+    # the stationary wrench's direction
+    assert LAW.max_dissipation_wrench(np.array([2.0, 0.0, 0.0]), np.eye(3), 0.0, 1.0, lam) is None
+    assert LAW.max_dissipation_wrench(np.array([2.0, 0.0, 0.0]), np.eye(3), 0.5, 0.0, lam) is None

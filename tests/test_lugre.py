@@ -235,3 +235,32 @@ def test_bad_parameters_name_the_parameter():
         make_law("coulomb", None, "tip")
     law = make_law("lugre", {"sigma0": 2e4, "mu_s": 0.15}, "ground", mu=0.1)
     assert law.sigma0 == 2e4 and law.mu_s_ratio == pytest.approx(1.5)
+
+
+def test_mu_s_equal_to_mu_is_plain_coulomb_bristles():
+    """mu_s = mu is the boundary of the valid range (no Stribeck peak): accepted, ratio 1."""
+    law = make_law("lugre", {"mu_s": 0.1}, "ground", mu=0.1)
+    assert law.mu_s_ratio == 1.0
+    assert law.g(0.0, 0.1) == law.g(1e3, 0.1) == pytest.approx(0.1, rel=1e-15)
+
+
+def test_lugres_table_1_rows_are_the_static_ellipsoids():
+    """LuGre is not hybrid (the simulator never asks Table 1's switching for its rows), but the
+    FrictionLaw interface still answers: stationary [1, 0, 0]; incipient slip on the static
+    limit surface (mu_s = mu_s_ratio mu) along f_bar, i.e. the ellipsoid's row with mu_s."""
+    law, ell = LuGreLaw(mu_s_ratio=1.5), EllipsoidLaw()
+    st = law.stationary()
+    assert (st.beta_1, st.beta_21) == (1.0, 0.0)
+    np.testing.assert_array_equal(st.beta_22, np.zeros(3))
+    lam = 0.05
+    for f_bar in ([0.3, -0.4, 0.0], [0.0, 0.0, 0.02], [1.0, 2.0, -0.01]):
+        row, ref = law.incipient(np.array(f_bar), MU, lam), ell.incipient(np.array(f_bar), 1.5 * MU, lam)
+        assert (row.beta_1, row.beta_21) == (ref.beta_1, ref.beta_21)
+        np.testing.assert_allclose(row.beta_22, ref.beta_22, rtol=1e-15, atol=0)
+    with pytest.raises(ParameterError, match="non-zero stationary wrench"):
+        law.incipient(np.zeros(3), MU, lam)
+
+
+def test_the_state_row_without_z_names_the_call_that_passes_it():
+    with pytest.raises(ParameterError, match=r"LuGre row needs the bristle state z \(System\.solve"):
+        LuGreLaw().state_row(None, np.array([0.1, 0.0, 0.0]), MU, 0.05)

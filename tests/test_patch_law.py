@@ -543,3 +543,65 @@ def test_set_reaches_a_law_sub_table():
     assert sc.params["ground"]["patch"] == {"n_radial": 48, "n_far": 8, "far": 4.0}
     with pytest.raises(ScenarioError, match=r"\[tip.patch\] n_far = 1 is invalid"):
         load_scenario("paper-s1").with_overrides({"tip.law": "patch", "tip.patch.n_far": 1})
+
+
+@pytest.mark.parametrize("shape", ["rectangle", "disc"])
+def test_max_dissipation_converges_for_ill_conditioned_mobilities(shape):
+    """Newton's method with its line search, from the ellipsoid's answer, on 150 incipient
+    contacts (the holding wrench -G^-1 a0 outside the surface) whose mobility G has a
+    condition number up to 1e9: every one converges to the wrench of the slip it makes.
+    Tolerance: Newton stops at a residual of 1e-12 scale in the scaled slip y = diag(1, 1, lam)
+    s'' (scale = |y_free| + mu N |D G D|_max, PatchLaw.max_dissipation_wrench), which turns y's
+    direction by up to that over |y|; the wrench is mu N times a unit vector of that direction,
+    so it errs by up to about mu N 1e-12 scale / |y| (measured: 0.56 of that at worst). The
+    bound allows 3 times that, plus 1e-12 mu N.
+    """
+    rng = np.random.default_rng(5)
+    law = PatchLaw.rectangle(A, B) if shape == "rectangle" else PatchLaw.disc(3.0)
+    lam = LAM_G if shape == "rectangle" else 0.0031
+    mu, N = 0.3, 2.0
+    D = np.diag([1, 1, 1 / lam])
+    n, worst = 0, 0.0
+    while n < 150:
+        Q = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        ev = np.exp(rng.uniform(0.0, math.log(10 ** rng.uniform(0, 9)), 3))
+        Gm = D @ (Q * ev) @ Q.T @ D
+        a0 = D @ rng.normal(size=3) * 10 ** rng.uniform(-2, 2)
+        if law.load_ratio(-np.linalg.solve(Gm, a0), N, mu, lam) <= 1.0 + 1e-6:
+            continue  # held: not an incipient contact
+        n += 1
+        f = law.max_dissipation_wrench(a0, Gm, mu, N, lam)
+        assert f is not None, (Gm, a0)
+        sdd = a0 + Gm @ f
+        Dv = np.array([1.0, 1.0, lam])
+        scale = np.linalg.norm(Dv * a0) + mu * N * np.abs(Dv[:, None] * Gm * Dv).max()
+        tol = mu * N * (1e-12 + 3 * 1e-12 * scale / np.linalg.norm(Dv * sdd))
+        err = np.abs(law.wrench(sdd, N, mu, lam) - f).max()
+        worst = max(worst, err / tol)
+        assert err <= tol, (err, tol)
+    print(f"{shape}: largest error / bound = {worst:.3g}")
+
+
+def test_load_ratio_without_capacity_is_infinite_for_any_wrench_and_zero_for_none():
+    law = PatchLaw.rectangle(A, B)
+    for f in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1e-3]):
+        assert law.load_ratio(np.array(f), 0.0, MU, LAM_G) == math.inf
+        assert law.load_ratio(np.array(f), 1.0, 0.0, LAM_G) == math.inf
+    assert law.load_ratio(np.zeros(3), 0.0, MU, LAM_G) == 0.0
+
+
+def test_the_incipient_row_of_a_zero_wrench_is_refused_by_name():
+    with pytest.raises(ParameterError, match="incipient-slip row needs a non-zero stationary"):
+        PatchLaw.rectangle(A, B).incipient(np.zeros(3), MU, LAM_G)
+
+
+@pytest.mark.parametrize("k", [2.0, 3.0, 8.0])
+def test_building_a_disc_patch_warns_nothing(k):
+    """The disc's pressure weights divide 0 by 0 at the centre and replace it by the limit:
+    no RuntimeWarning reaches the user."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        law = PatchLaw.disc(k)
+        law.wrench(np.array([0.1, 0.0, 3.0]), 1.0, MU, 0.003)

@@ -79,6 +79,7 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "contact": (["src/softslip/contact/*"],
                 ["tests/test_contact_layer.py", "tests/test_coupled_system.py",
                  "tests/test_patch_law.py", "tests/test_lugre.py",
+                 "tests/test_law_kernels.py",  # the kernels against the numpy reference
                  "tests/test_paper_s2_band.py", "tests/test_simulator_branches.py",
                  "tests/test_guards.py"]),
     "control": (["src/softslip/control/*"],
