@@ -329,10 +329,12 @@ def test_a_joint_without_inertia_or_effect_on_the_contact_is_a_singular_eq_26(ma
 def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
     """System.n_solves (softslip bench's solves per step) against an independent count: every
     call of the compiled assembly and every compiled stage that solved Eq. 26 (a stage that gives
-    up hands its state to the uncompiled path, which solves and counts it)."""
+    up hands its state to the uncompiled path, which solves and counts it). Also: the paper
+    controller's stages do not give up (a path that fed NaN into the compiled command would
+    send every stage down the uncompiled path: the same numbers, several times slower)."""
     from softslip import _kernels
 
-    counts = {"solved": 0}
+    counts = {"solved": 0, "paper_stage_rates": 0}
 
     def counting(name, solved_if):
         fn = getattr(_kernels, name)
@@ -340,6 +342,7 @@ def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
         def wrapper(*args):
             code = fn(*args)
             counts["solved"] += solved_if(code)
+            counts[name] = counts.get(name, 0) + solved_if(code)
             return code
 
         monkeypatch.setattr(_kernels, name, wrapper)
@@ -352,3 +355,6 @@ def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
     assert run.ok, run.status
     assert counts["solved"] > 4 * 20  # at least one RK4 step of 4 stages per grid step
     assert cs.system.n_solves == counts["solved"]
+    # the paper controller's RK4 stages stay compiled end to end (path, command, solve): at
+    # least 4 per grid step solved by the compiled stage, none handed to the Python path
+    assert counts["paper_stage_rates"] >= 4 * 20

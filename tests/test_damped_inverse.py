@@ -172,3 +172,37 @@ def test_the_robust_controller_damps_and_counts_a_near_singular_tip_jacobian():
                       (np.zeros(3), 0.007))
     assert ctrl.n_damped == 1
     assert np.all(np.isfinite(out.tau0))
+
+
+@pytest.mark.parametrize("reading", ["same-step", "delayed"])
+def test_a_four_joint_finger_gets_the_exact_model_torque_through_the_svd_path(reading):
+    """n = 4: J_t is 3 x 4, so the compiled exact inverse declines and the SVD path runs. Its
+    torque must still be the exact-model law (Eq. 18-19): tau = M q'' + h - J_c^T F_c with
+    J_t q'' = rhs, i.e. K = -J_c^T in the same-step reading and tau0 + K F_prev, K = 0, in
+    the delayed one."""
+    import copy
+
+    from softslip.build import build
+    from softslip.scenario import load_scenario
+
+    setup = build(load_scenario("four-link").with_overrides({"controller.reading": reading}))
+    ctrl, fin, plane_z = setup.controller, setup.system.finger, setup.system.plane_z
+    assert fin.n == 4
+    ctrl.reset()
+    ctrl.bind(fin)
+    ctrl.F_prev = np.array([0.01, -0.02, 1e-4, 0.3])
+    q, v = setup.x0.q_r, np.array([0.1, -0.2, 0.05, 0.3])
+    terms = copy.deepcopy(fin.compute(q, v, None, None, plane_z))
+    out = ctrl.output(0.0, q, v, setup.x0.q_o, np.zeros(3), terms, plane_z,
+                      (np.zeros(3), fin.tip.lambda_c(terms.d)))
+    Jc_T = terms.J[:, :4].T
+    if reading == "same-step":
+        np.testing.assert_array_equal(out.K, -Jc_T)
+        tau_ff = out.tau0
+    else:
+        np.testing.assert_array_equal(out.K, np.zeros((4, 4)))
+        tau_ff = out.tau0 + Jc_T @ ctrl.F_prev
+    # tau_ff = M q'' + h with J_t q'' + J_t' q' = a (Eq. 19)
+    qdd = np.linalg.solve(terms.M[:4, :4], tau_ff - terms.h[:4])
+    np.testing.assert_allclose(terms.J_t @ qdd + terms.Jt_dot_v, out.a, rtol=1e-9,
+                               atol=1e-9 * np.abs(out.a).max())

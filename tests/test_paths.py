@@ -108,3 +108,18 @@ def test_a_circle_needs_a_positive_radius_and_duration(bad):
         CirclePath((0.0, 0.0), bad, 0.0, 1.0, 1.0)
     with pytest.raises(ParameterError, match="path.duration must be > 0 s"):
         CirclePath((0.0, 0.0), 0.1, 0.0, 1.0, bad)
+
+
+def test_at_the_ellipses_vertex_the_path_is_undefined_not_an_error():
+    """At |y| = |B| exactly, x = A sqrt(1 - (y/B)^2) = 0 has an infinite slope dx/dy, so x' is
+    0/0 even when y' = 0: the path is undefined there like beyond it (NaN, which Path.check
+    names), never a ZeroDivisionError inside a run."""
+    for B in (0.1, -0.0905):
+        path = EllipsePath(A=0.3, B=B, a=(B, 0.0, 0.0, 0.0))  # y = B for all t
+        for value in path.evaluate(0.0):
+            assert np.all(np.isnan(value))
+        out = np.zeros(6)
+        path.evaluate_into(0.0, out)
+        assert np.all(np.isnan(out))
+        with pytest.raises(ParameterError, match="undefined at t = 0"):
+            path.check(1.0)

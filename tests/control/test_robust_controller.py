@@ -276,3 +276,110 @@ def test_robust_setup_pickles_and_reruns_identically():
     for key in ("q", "F_c", "tau"):
         np.testing.assert_array_equal(a[key], b[key])
         np.testing.assert_array_equal(a[key], c[key])
+
+
+# ---------------------------------------------------------------- survivors of the seed-19 run
+def test_force_gains_refuse_negative_and_non_finite_values_by_name():
+    """ForceGains checks its own numbers (the scenario layer checks them too, so a direct
+    construction is the only way to reach this check)."""
+    from softslip.control.robust import ForceGains
+    from softslip.errors import ParameterError
+
+    for key, bad in (("K_Fp", -1.0), ("K_Fi", float("nan")), ("dob_bandwidth", float("inf")),
+                     ("K_Fp", "1")):
+        with pytest.raises(ParameterError, match=f"controller.{key} must be a finite number >= 0"):
+            ForceGains(**{key: bad})
+    assert ForceGains(K_Fp=0, K_Fi=0.0, dob_bandwidth=0).K_Fp == 0
+
+
+def test_the_sensor_normal_force_needs_the_delayed_reading():
+    from softslip.errors import ParameterError
+
+    ctrl = build(load_scenario("paper-s1-robust")).controller
+    with pytest.raises(ParameterError, match="normal_force = 'sensor' needs reading = 'delayed'"):
+        type(ctrl)(path=ctrl.path, N_ini=0.05, normal_force="sensor", reading="same-step")
+    ok = type(ctrl)(path=ctrl.path, N_ini=0.05, normal_force="sensor", reading="delayed")
+    assert ok.normal_force == "sensor"
+
+
+def test_with_the_sensor_the_held_normal_force_is_the_solved_N_c():
+    """normal_force = "sensor": at each step end the controller holds the wrench sensor's N_c,
+    i.e. the solved F_c[3] of the grid state, not Eq. 14 on the measured deformation."""
+    from softslip.simulator import Simulator
+
+    setup = build(load_scenario("paper-s1-robust").with_overrides(
+        {"controller.reading": "delayed", "sim.t_end": 0.02}))
+    ctrl = setup.controller
+    ctrl.normal_force = "sensor"
+    seen = []
+    step_end = type(ctrl).step_end
+
+    def spy(self, t, sol):
+        step_end(self, t, sol)
+        seen.append((self._held[1], float(sol.F_c[3])))
+
+    ctrl.step_end = spy.__get__(ctrl)
+    run = Simulator(setup.system, ctrl).run(setup.x0, setup.dt, setup.t_end)
+    assert run.ok, run.status
+    assert len(seen) >= 20
+    assert all(held == N for held, N in seen)
+
+
+def _seen_sol(ctrl, t):
+    from types import SimpleNamespace
+
+    return SimpleNamespace(d=ctrl._seen[0][3], d_dot=ctrl._seen[0][4], terms=None,
+                           s_c=np.zeros(3), lam_c=0.007)
+
+
+def test_the_model_terms_of_a_grid_state_are_those_of_that_state():
+    """_model_terms finds the grid state among output()'s calls by its time and (d, d'); two
+    calls with the same d' at other times must not be taken for it (the nominal model's terms
+    are then recomputed at the matched call's q, v)."""
+    sc = load_scenario("paper-s3-robust")
+    raw = {k: copy.deepcopy(v) for k, v in sc.params.items() if k != "study"}
+    raw["plant"] = {"link_length_scale": [1.08, 0.93, 1.06]}
+    setup = build(validate(strip_none(raw), sc.source))
+    ctrl = setup.controller
+    assert ctrl.model is not setup.plant
+    q0 = setup.x0.q_r
+    qA, qB = q0 + 0.01, q0 - 0.02
+    v = np.zeros(3)
+    d = ctrl.model.tip.d_of_N(0.05)
+    ctrl._seen = [(0.0, qA, v, d, 0.0), (0.001, qB, v, d + 1e-4, 0.0)]
+    found = ctrl._model_terms(0.0, _seen_sol(ctrl, 0.0)).M.copy()  # compute() reuses its terms
+    M_A = ctrl.model.compute(qA, v, d, 0.0).M.copy()
+    M_B = ctrl.model.compute(qB, v, d + 1e-4, 0.0).M.copy()
+    assert not np.array_equal(M_A, M_B)
+    np.testing.assert_array_equal(found, M_A)
+    assert ctrl._model_terms(0.5, _seen_sol(ctrl, 0.5)) is None
+
+
+def test_every_grid_state_the_observer_cannot_use_is_counted():
+    ctrl = build(load_scenario("paper-s1-robust")).controller
+    assert ctrl.force.dob_bandwidth > 0
+    ctrl._seen = [(0.0, np.zeros(3), np.zeros(3), 0.016, 0.0)]
+    before = ctrl.n_dob_skipped
+    for t in (0.5, 0.6, 0.7):  # never seen by output()
+        ctrl.step_start(t, _seen_sol(ctrl, t))
+    assert ctrl.n_dob_skipped == before + 3
+
+
+def test_a_four_joint_finger_without_a_posture_holds_the_zero_posture():
+    """n > 3: the null-space posture term pulls toward q_post; None means the zero posture, so
+    the output equals the one with q_post = 0 exactly (and differs from another posture)."""
+    setup = build(load_scenario("four-link").with_overrides({"controller.kind": "robust"}))
+    ctrl, fin = setup.controller, setup.system.finger
+    assert fin.n == 4
+    q, v = setup.x0.q_r, np.zeros(4)
+    terms = copy.deepcopy(fin.compute(q, v, None, None, setup.system.plane_z))
+    slip = (np.zeros(3), fin.tip.lambda_c(terms.d))
+    outs = {}
+    for name, post in (("none", None), ("zero", np.zeros(4)), ("start", q.copy())):
+        ctrl.q_post = post
+        ctrl.reset()
+        ctrl.bind(fin)
+        outs[name] = ctrl.output(0.0, q, v, setup.x0.q_o, np.zeros(3), terms,
+                                 setup.system.plane_z, slip)
+    np.testing.assert_array_equal(outs["none"].tau0, outs["zero"].tau0)
+    assert not np.array_equal(outs["none"].tau0, outs["start"].tau0)

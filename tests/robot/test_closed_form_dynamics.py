@@ -281,3 +281,27 @@ def test_tip_position_and_jacobian_closed_form(finger):
         J = np.asarray(finger.tip_jacobian(q))
         assert J.shape == (3, 3)
         assert np.max(np.abs(J - _closed_form_tip_jacobian(q))) <= 1e-13
+
+
+def test_the_terms_of_one_pass_are_separate_quantities(finger):
+    """compute() fills one buffer whose views are the terms: each view must be its own
+    quantity. Against independent computations at one state: J_t' q' by finite differences of
+    J_t, p_tip from the tip frame's own placement, and n_compute counting the calls from 0."""
+    from softslip.models import model_path
+    from softslip.robot import load_finger
+    from softslip.tip import SoftTip
+
+    fresh = load_finger(model_path("three_link_soft_finger.urdf"), tip_frame="tip", tip=SoftTip())
+    assert fresh.n_compute == 0
+    rng = np.random.default_rng(11)
+    eps = 1e-6
+    for _ in range(5):
+        q, v = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-5.0, 5.0, 3)
+        Jp, Jm = fresh.tip_jacobian(q + eps * v), fresh.tip_jacobian(q - eps * v)
+        fd = (np.asarray(Jp) - np.asarray(Jm)) / (2 * eps) @ v
+        p = np.asarray(fresh.tip_position(q))
+        calls = fresh.n_compute
+        t = fresh.compute(q, v, fresh.tip.R, 0.0)
+        assert fresh.n_compute == calls + 1
+        assert np.max(np.abs(t.Jt_dot_v - fd)) <= 1e-6 * (1.0 + v @ v)
+        np.testing.assert_allclose(t.p_tip, p, rtol=0, atol=1e-15)
