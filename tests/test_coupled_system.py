@@ -358,3 +358,56 @@ def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
     # the paper controller's RK4 stages stay compiled end to end (path, command, solve): at
     # least 4 per grid step solved by the compiled stage, none handed to the Python path
     assert counts["paper_stage_rates"] >= 4 * 20
+
+
+class _PythonRowsEllipsoid(EllipsoidLaw):
+    """The ellipsoid as a user's law would plug in: no compiled rows, no table1_numbers fast
+    path, so every Table-1 row comes from the law's own Python methods (system._law_row)."""
+
+    compiled_rows = False
+
+
+@pytest.mark.parametrize("where", ["tip", "ground", "both"])
+def test_a_law_without_compiled_rows_gives_the_compiled_ellipsoids_run(make_coupled, where):
+    """The same ellipsoid through the uncompiled row path at one contact or both: the run must
+    be the compiled ellipsoid's to round-off (the rows agree to the last bits,
+    test_kernels::test_compiled_ellipsoid_rows_are_the_laws_own_rows; 1e-9 allows their
+    round-off to grow through 30 closed-loop steps)."""
+    ref = _closed_loop(make_coupled(N_ini=0.2), t_end=0.03, dt=1e-3)
+    cs = make_coupled(N_ini=0.2)
+    if where in ("tip", "both"):
+        cs.system.tip.law = _PythonRowsEllipsoid()
+    if where in ("ground", "both"):
+        cs.system.ground.law = _PythonRowsEllipsoid()
+    run = _closed_loop(cs, t_end=0.03, dt=1e-3)
+    assert run.ok and ref.ok, (run.status, ref.status)
+    a, b = run.arrays, ref.arrays
+    np.testing.assert_array_equal(a["state_c"], b["state_c"])
+    np.testing.assert_array_equal(a["state_g"], b["state_g"])
+    for key in ("q", "q_o", "v_o", "F_c", "F_g"):
+        scale = max(np.abs(b[key]).max(), 1e-12)
+        np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-9 * scale, err_msg=key)
+
+
+class _NoMaxDissipation(EllipsoidLaw):
+    """A law that finds no maximum-dissipation wrench (FrictionLaw.max_dissipation_wrench
+    returning None, as a Newton failure of the patch law does)."""
+
+    def max_dissipation_wrench(self, a0, G, mu, N, lam):
+        return None
+
+
+def test_without_a_max_dissipation_wrench_the_incipient_contact_keeps_table_1s_direction(
+        make_coupled):
+    """incipient_rule = "max-dissipation" with a law that finds no such wrench falls back to
+    Table 1's rule (the incipient wrench along the stationary one): the solve must then be the
+    paper rule's solve exactly."""
+    paper = make_coupled(N_ini=0.05, incipient_rule="paper")
+    (sol_p, modes_p, _), _, _ = _start_solve(paper, "same-step")
+    cs = make_coupled(N_ini=0.05, incipient_rule="max-dissipation")
+    cs.system.tip.law = _NoMaxDissipation()
+    cs.system.ground.law = _NoMaxDissipation()
+    (sol, modes, _), _, _ = _start_solve(cs, "same-step")
+    assert INC in modes and modes == modes_p
+    np.testing.assert_array_equal(sol.F_c, sol_p.F_c)
+    np.testing.assert_array_equal(sol.F_g, sol_p.F_g)

@@ -471,7 +471,6 @@ class System:
         terms: FingerTerms | None = None,
         kin: tuple | None = None,
         law_states: tuple = (None, None),
-        stage: tuple | None = None,
     ) -> tuple[Solution, tuple, tuple]:
         """Run the Table-1 procedure (or reuse frozen hypotheses) and solve Eq. 26.
 
@@ -484,17 +483,10 @@ class System:
             kin: (s_c, G, lambda_c) of these terms if already computed (see tip_kinematics).
             law_states: (tip, ground) internal states of laws with state (``hybrid`` False);
                 None for a hybrid law.
-            stage: (y, command) for an RK4 stage under ``frozen``: only dy/dt of the
-                simulator's state y is computed, compiled (:meth:`stage_rates`; command: a
-                drive's compiled command or None), and returned in place of the solution
-                (None where the compiled path gives up; then solve without ``stage``).
 
         Returns:
             (solution, modes, fbars).
         """
-        if stage is not None:
-            y, command = stage
-            return self.stage_rates(y, terms, kin, tau0, K, frozen, command), frozen[0], frozen[1]
         if self.finger is not None:
             if terms is None:
                 terms = self.finger_terms(q_r, v_r)[0]
