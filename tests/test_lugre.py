@@ -264,3 +264,31 @@ def test_lugres_table_1_rows_are_the_static_ellipsoids():
 def test_the_state_row_without_z_names_the_call_that_passes_it():
     with pytest.raises(ParameterError, match=r"LuGre row needs the bristle state z \(System\.solve"):
         LuGreLaw().state_row(None, np.array([0.1, 0.0, 0.0]), MU, 0.05)
+
+
+def test_the_etd_rk4_step_is_fourth_order_with_a_time_dependent_drive():
+    """LuGre at both contacts (no hybrid switching at all) under the paper controller, whose
+    path makes the drive depend on time: the ETD-RK4 step's error at the end of 40 ms must
+    fall like dt^4 (RK4's order; each stage at its own time t, t + h/2, t + h/2, t + h).
+    Measured: order 3.86 (1 -> 0.5 ms) and 4.04 (0.5 -> 0.25 ms), error 2.3e-8 at 1 ms;
+    the bound asks order >= 3 (a margin below 4) and 1e-6 at 1 ms (40x the measured). A stage
+    taken at a wrong time leaves order 1 (errors near 1e-3)."""
+    from softslip.build import build
+    from softslip.scenario import load_scenario
+    from softslip.simulator import Simulator
+
+    sc = load_scenario("paper-s1").with_overrides(
+        {"tip.law": "lugre", "ground.law": "lugre", "sim.t_end": 0.04})
+
+    def final(dt):
+        s = build(sc.with_overrides({"sim.dt": dt}))
+        run = Simulator(s.system, s.controller).run(s.x0, s.dt, s.t_end)
+        assert run.ok, run.status
+        a = run.arrays
+        return np.concatenate([a["q"][-1], a["q_o"][-1], a["v"][-1]])
+
+    ref = final(1.25e-4)
+    err = [float(np.abs(final(dt) - ref).max()) for dt in (1e-3, 5e-4, 2.5e-4)]
+    assert err[0] <= 1e-6, err
+    orders = [math.log2(err[i] / err[i + 1]) for i in range(2)]
+    assert min(orders) >= 3.0, (err, orders)

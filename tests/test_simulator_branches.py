@@ -408,3 +408,25 @@ def test_a_finger_without_a_drive_is_refused(make_coupled):
     """A finger needs joint torques from somewhere: Simulator names what is missing."""
     with pytest.raises(ParameterError, match="a system with a finger needs a drive"):
         Simulator(make_coupled().system, None)
+
+
+def test_a_kept_solutions_terms_are_a_full_copy_that_later_passes_leave_alone(make_coupled):
+    """The solution kept for the next grid step holds a copy of the finger's terms
+    (simulator._copy_terms): every field equal to the pass it copies, and no array shared with
+    the finger's reused buffer, so the next Finger.compute cannot change it."""
+    import dataclasses
+
+    cs = make_coupled()
+    fin = cs.system.finger
+    rng = np.random.default_rng(2)
+    t = fin.compute(cs.q0, rng.normal(size=3), 0.0165, -0.01)
+    kept = simulator_module._copy_terms(t)
+    before = {f.name: copy.deepcopy(getattr(t, f.name)) for f in dataclasses.fields(t)}
+    fin.compute(cs.q0 + 0.1, rng.normal(size=3), 0.0160, 0.02)  # overwrites t's buffer
+    for f in dataclasses.fields(t):
+        got, want = getattr(kept, f.name), before[f.name]
+        if isinstance(want, np.ndarray):
+            assert isinstance(got, np.ndarray) and got.shape == want.shape, f.name
+            np.testing.assert_array_equal(got, want, err_msg=f.name)
+        else:
+            assert got == want, f.name
