@@ -411,3 +411,24 @@ def test_without_a_max_dissipation_wrench_the_incipient_contact_keeps_table_1s_d
     assert INC in modes and modes == modes_p
     np.testing.assert_array_equal(sol.F_c, sol_p.F_c)
     np.testing.assert_array_equal(sol.F_g, sol_p.F_g)
+
+
+def test_an_incipient_grounds_max_dissipation_wrench_is_its_own_laws(make_coupled, box):
+    """Max-dissipation for the ground contact must ask the ground's law (here the box's
+    rectangular patch, turned with the object), not the tip's: with the tip held stationary
+    (B_c < 1), changing the tip's law from the ellipsoid to a disc patch must leave the
+    incipient ground wrench unchanged, and it lies on the ground patch's limit surface."""
+    from softslip.contact import PatchLaw
+
+    patch = PatchLaw.rectangle(box.a, box.b)
+    F_g = {}
+    for name, tip_law in (("ellipsoid", EllipsoidLaw()), ("disc", PatchLaw.disc(3.0))):
+        cs = make_coupled(N_ini=0.3, mu_c=5.0, mu_g=0.01, incipient_rule="max-dissipation")
+        cs.system.ground.law = patch
+        cs.system.tip.law = tip_law
+        (sol, modes, _), _, _ = _start_solve(cs, "same-step")
+        assert modes == (STAT, INC), modes
+        F_g[name] = sol.F_g.copy()
+        B = patch.at_pose(cs.qo0).load_ratio(sol.F_g[:3], sol.F_g[3], 0.01, box.lambda_g)
+        assert B == pytest.approx(1.0, abs=1e-8)
+    np.testing.assert_allclose(F_g["disc"], F_g["ellipsoid"], rtol=1e-9, atol=0)

@@ -238,6 +238,10 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
     ("src/softslip/simulator.py", "t.J.copy(), t.Jdot_v.copy(), t.J_t.copy()",
      "t.J.copy(), None, t.J_t.copy()",
      "tests/test_simulator_branches.py::test_a_kept_solutions_terms_are_a_full_copy_that_later_passes_leave_alone"),
+    ("src/softslip/system.py",
+     "                        self.tip.law if k == 0 else self.ground.law.at_pose(q_o),",
+     "                        self.tip.law if (k == 0) or True else self.ground.law.at_pose(q_o),",
+     "tests/test_coupled_system.py::test_an_incipient_grounds_max_dissipation_wrench_is_its_own_laws"),
 ]
 
 
