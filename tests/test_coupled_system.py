@@ -432,3 +432,32 @@ def test_an_incipient_grounds_max_dissipation_wrench_is_its_own_laws(make_couple
         B = patch.at_pose(cs.qo0).load_ratio(sol.F_g[:3], sol.F_g[3], 0.01, box.lambda_g)
         assert B == pytest.approx(1.0, abs=1e-8)
     np.testing.assert_allclose(F_g["disc"], F_g["ellipsoid"], rtol=1e-9, atol=0)
+
+
+def test_a_push_on_the_object_enters_the_coupled_eq_26_linearly(box, paper_finger):
+    """System.push (a constant external wrench on the object) with a finger in contact: under
+    frozen hypotheses Eq. 26 is linear in its right-hand side, so the solution's change is
+    linear in the push (doubling it doubles the change) and the object's Newton-Euler rows
+    see it: pushed along +y, the object's y'' grows."""
+    from conftest import start_pose
+    from softslip.contact import Contact
+
+    xy = EllipsePath().evaluate(0.0)[0]
+    q0 = start_pose(paper_finger, box, xy, 0.2)
+    qo0 = np.array([xy[0], xy[1], 0.0])
+    frozen = ((SLIP, SLIP), (np.array([1e-3, 0.0, 0.0]), np.array([1e-3, 0.0, 0.0])))
+    v_o = np.array([1e-3, 0.0, 0.0])
+    v0 = np.zeros(3)
+    x, y_dd = {}, {}
+    for k in (0.0, 1.0, 2.0):
+        push = None if k == 0.0 else (0.0, k * 0.05, 0.0)
+        system = System(box, Contact("ground", mu=0.1, lam=box.lambda_g), paper_finger,
+                        Contact("tip", mu=0.5, lam_of=paper_finger.tip.lambda_c), push=push)
+        sol = system.solve(q0, v0, qo0, v_o, np.zeros(3), np.zeros((3, 4)), (False, False),
+                           frozen)[0]
+        x[k] = np.concatenate([sol.qdd, sol.qodd, sol.F_c, sol.F_g])
+        y_dd[k] = float(sol.qodd[1])
+        assert np.all(np.isfinite(x[k])), k
+    d1, d2 = x[1.0] - x[0.0], x[2.0] - x[0.0]
+    np.testing.assert_allclose(d2, 2.0 * d1, rtol=0, atol=1e-9 * np.abs(d2).max())
+    assert y_dd[1.0] > y_dd[0.0]  # pushed along +y, the object's y'' grows

@@ -292,3 +292,18 @@ def test_the_etd_rk4_step_is_fourth_order_with_a_time_dependent_drive():
     assert err[0] <= 1e-6, err
     orders = [math.log2(err[i] / err[i + 1]) for i in range(2)]
     assert min(orders) >= 3.0, (err, orders)
+
+
+def test_a_given_bristle_state_is_the_start_state(box):
+    """InitialState.law_states: a preloaded bristle (z0, here given through slide_and_spin's
+    law_state) is the recorded start state exactly, and its spring sets the resting box in
+    motion, against the deflection (the wrench sigma0 z N acts on the box as -sigma0 z N);
+    without it the box at rest stays exactly at rest."""
+    law = LuGreLaw(sigma0=1e4, sigma1=_critical_sigma1(1e4, box))
+    z0 = np.array([2e-6, 0.0, 0.0])
+    r = slide_and_spin((0.0, 0.0, 0.0), mu=MU, law=law, law_state=z0, t_end=0.01)
+    assert r.run.ok, r.run.status
+    np.testing.assert_array_equal(r.run.arrays["z_g"][0], z0)
+    assert r.q_o[-1, 0] < -1e-7  # pulled back by the preloaded bristle
+    rest = slide_and_spin((0.0, 0.0, 0.0), mu=MU, law=law, t_end=0.01)
+    assert np.all(rest.q_o == 0.0)

@@ -242,6 +242,12 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "                        self.tip.law if k == 0 else self.ground.law.at_pose(q_o),",
      "                        self.tip.law if (k == 0) or True else self.ground.law.at_pose(q_o),",
      "tests/test_coupled_system.py::test_an_incipient_grounds_max_dissipation_wrench_is_its_own_laws"),
+    ("src/softslip/system.py", "            b[o : o + 3] = self.push", "            b[o : o + 3] = None",
+     "tests/test_coupled_system.py::test_a_push_on_the_object_enters_the_coupled_eq_26_linearly"),
+    ("src/softslip/simulator.py",
+     "        given = tuple(x0.law_states) if x0.law_states is not None else (None, None)",
+     "        given = tuple(x0.law_states) if x0.law_states is None else (None, None)",
+     "tests/test_lugre.py::test_a_given_bristle_state_is_the_start_state"),
 ]
 
 
