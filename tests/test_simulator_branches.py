@@ -430,3 +430,31 @@ def test_a_kept_solutions_terms_are_a_full_copy_that_later_passes_leave_alone(ma
             np.testing.assert_array_equal(got, want, err_msg=f.name)
         else:
             assert got == want, f.name
+
+
+def test_with_the_box_stuck_every_grid_step_starts_from_the_kept_solve(make_coupled):
+    """The setting of test_the_solve_cache_changes_nothing with mu_g = 0.5 and the same-step
+    reading: every step ends with the ground stationary and the controller's output unchanged,
+    so each grid step after the first starts from the solve kept at the previous step's end
+    (one Table-1 solve less per step; the records are the same, as that test shows)."""
+    from softslip.control import Gains, LinePath
+    from softslip.simulator import InitialState
+
+    class CountsHits(Simulator):
+        hits = 0
+
+        def _eval(self, *args, **kw):
+            out = super()._eval(*args, **kw)
+            type(self).hits += self._from_cache
+            return out
+
+    cs = make_coupled(N_ini=0.05, mu_c=0.5, mu_g=0.5)
+    xy = (float(cs.qo0[0]), float(cs.qo0[1]))
+    terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
+    v_r = np.linalg.solve(terms.J_t, np.array([0.03, 0.0, 0.0]))
+    x0 = InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(False, True))
+    ctrl = SlipController(path=LinePath(xy, xy, 1.0), N_ini=cs.N_ini, gains=Gains(K_s=20.0))
+    run = CountsHits(cs.system, ctrl).run(x0, 1e-3, 0.05)
+    assert run.ok, run.status
+    assert np.all(run.arrays["state_g"] == STAT)
+    assert CountsHits.hits >= run.n_steps - 1, (CountsHits.hits, run.n_steps)

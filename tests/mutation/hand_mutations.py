@@ -248,6 +248,9 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "        given = tuple(x0.law_states) if x0.law_states is not None else (None, None)",
      "        given = tuple(x0.law_states) if x0.law_states is None else (None, None)",
      "tests/test_lugre.py::test_a_given_bristle_state_is_the_start_state"),
+    ("src/softslip/simulator.py", "frozen, h_left - h <= EVENT_TOL, held, c",
+     "frozen, h_left + h <= EVENT_TOL, held, c",
+     "tests/test_simulator_branches.py::test_with_the_box_stuck_every_grid_step_starts_from_the_kept_solve"),
 ]
 
 
