@@ -307,3 +307,27 @@ def test_a_given_bristle_state_is_the_start_state(box):
     assert r.q_o[-1, 0] < -1e-7  # pulled back by the preloaded bristle
     rest = slide_and_spin((0.0, 0.0, 0.0), mu=MU, law=law, t_end=0.01)
     assert np.all(rest.q_o == 0.0)
+
+
+@pytest.mark.parametrize("sigma0, sigma1", [(1e4, 0.0), (1e4, 30.0), (1e-3, 0.0)])
+def test_the_trial_step_limit_is_the_bristles_natural_period_and_damping_bound(box, sigma0, sigma1):
+    """Simulator._law_step_limit: the ground's bristle spring k = sigma0 N and damper
+    c = sigma1 N on the box's lighter mode, m = min(m, I / lambda^2), give h = 1 / sqrt(k / m),
+    and h <= 2.5 m / c (LAW_DAMPING_H); a very soft bristle (k / m < 1 s^-2) still has its
+    limit, above 1 s."""
+    from types import SimpleNamespace
+
+    from softslip.contact import Contact
+    from softslip.simulator import LAW_DAMPING_H, Simulator
+    from softslip.system import System
+
+    law = LuGreLaw(sigma0=sigma0, sigma1=sigma1)
+    sim = Simulator(System(box, Contact("ground", mu=MU, lam=box.lambda_g, law=law)))
+    N = box.weight
+    sol = SimpleNamespace(F_c=np.zeros(4), F_g=np.array([0.0, 0.0, 0.0, N]), lam_c=math.nan,
+                          lam_g=box.lambda_g)
+    m = min(box.mass, box.I_o / box.lambda_g**2)
+    want = 1.0 / math.sqrt(sigma0 * N / m)
+    if sigma1 > 0.0:
+        want = min(want, LAW_DAMPING_H * m / (sigma1 * N))
+    assert sim._law_step_limit(sol) == pytest.approx(want, rel=1e-12)

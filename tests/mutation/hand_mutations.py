@@ -251,6 +251,8 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
     ("src/softslip/simulator.py", "frozen, h_left - h <= EVENT_TOL, held, c",
      "frozen, h_left + h <= EVENT_TOL, held, c",
      "tests/test_simulator_branches.py::test_with_the_box_stuck_every_grid_step_starts_from_the_kept_solve"),
+    ("src/softslip/simulator.py", "            h = 1.0 / math.sqrt(w2)", "            h = 2.0 / math.sqrt(w2)",
+     "tests/test_lugre.py::test_the_trial_step_limit_is_the_bristles_natural_period_and_damping_bound"),
 ]
 
 
