@@ -331,3 +331,4 @@ def test_the_trial_step_limit_is_the_bristles_natural_period_and_damping_bound(b
     if sigma1 > 0.0:
         want = min(want, LAW_DAMPING_H * m / (sigma1 * N))
     assert sim._law_step_limit(sol) == pytest.approx(want, rel=1e-12)
+

@@ -458,3 +458,32 @@ def test_with_the_box_stuck_every_grid_step_starts_from_the_kept_solve(make_coup
     assert run.ok, run.status
     assert np.all(run.arrays["state_g"] == STAT)
     assert CountsHits.hits >= run.n_steps - 1, (CountsHits.hits, run.n_steps)
+
+
+def test_a_tip_bristle_whose_relaxation_rate_jumps_over_a_trial_is_unresolved(make_coupled):
+    """Simulator._law_unresolved with LuGre at the tip only (the ground hybrid): ETD-RK4 takes
+    the start's relaxation rate a0 exactly and the change |a(y1) - a0| h explicitly, so a
+    trial whose end slides the tip fast while its start is at rest is refused (halved); the
+    same trial with no change of rate is accepted."""
+    from softslip.control import ConstantTorque
+    from softslip.simulator import LAW_RESOLVE_AH, Simulator
+
+    cs = make_coupled()
+    from softslip.contact import LuGreLaw
+
+    cs.system.tip.law = LuGreLaw()
+    sim = Simulator(cs.system, ConstantTorque(np.zeros(3)))
+    assert sim._zsl[0] is not None and sim._zsl[1] is None
+    n = cs.finger.n
+    y0 = np.zeros(sim.size)
+    y0[:n], y0[2 * n : 2 * n + 3] = cs.q0, cs.qo0
+    y1 = y0.copy()
+    y1[2 * n + 3] = 0.5  # the box slides at 0.5 m/s under the resting tip
+    from softslip.contact import ContactState
+
+    frozen = ((ContactState.SLIPPAGE, ContactState.STATIONARY), (None, None))
+    a0 = sim._decays(y0, frozen)[0][1]
+    a1 = sim._decays(y1, frozen)[0][1]
+    h = 2.0 * LAW_RESOLVE_AH / abs(a1 - a0)
+    assert sim._law_unresolved(y0, y1, h, frozen)
+    assert not sim._law_unresolved(y0, y0, h, frozen)

@@ -253,6 +253,10 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "tests/test_simulator_branches.py::test_with_the_box_stuck_every_grid_step_starts_from_the_kept_solve"),
     ("src/softslip/simulator.py", "            h = 1.0 / math.sqrt(w2)", "            h = 2.0 / math.sqrt(w2)",
      "tests/test_lugre.py::test_the_trial_step_limit_is_the_bristles_natural_period_and_damping_bound"),
+    ("src/softslip/simulator.py",
+     "        if self._zsl[0] is None and self._zsl[1] is None:\n            return False\n        for (_, a0)",
+     "        if self._zsl[0] is not None and self._zsl[1] is None:\n            return False\n        for (_, a0)",
+     "tests/test_simulator_branches.py::test_a_tip_bristle_whose_relaxation_rate_jumps_over_a_trial_is_unresolved"),
 ]
 
 
