@@ -487,3 +487,22 @@ def test_a_tip_bristle_whose_relaxation_rate_jumps_over_a_trial_is_unresolved(ma
     h = 2.0 * LAW_RESOLVE_AH / abs(a1 - a0)
     assert sim._law_unresolved(y0, y1, h, frozen)
     assert not sim._law_unresolved(y0, y0, h, frozen)
+
+
+def test_a_tip_listed_stuck_starts_at_zero_slip(make_coupled):
+    """InitialState.stuck: a contact listed there starts at zero sliding velocity (the start
+    state is projected: zero to round-off in the recorded twist, which is recomputed from the
+    joint and object velocities), whatever slip the given velocities carry (0.02 m/s here)."""
+    cs = make_coupled(N_ini=0.2, mu_c=1.0)
+    terms = cs.system.finger_terms(cs.q0, np.zeros(cs.finger.n))[0]
+    v_r = np.linalg.solve(terms.J_t, np.array([0.02, -0.01, 0.0]))  # the tip slides over the box
+    ctrl = SlipController(path=LinePath(tuple(cs.qo0[:2]), tuple(cs.qo0[:2]), 1.0),
+                          N_ini=cs.N_ini)
+    for stuck_tip in (False, True):
+        x0 = InitialState(cs.q0, v_r, cs.qo0, np.zeros(3), stuck=(stuck_tip, True))
+        run = Simulator(cs.system, ctrl).run(x0, 1e-3, 2e-3)
+        s0 = run.arrays["s_c"][0]
+        if stuck_tip:
+            assert np.abs(s0).max() <= 1e-14, s0
+        else:
+            assert np.abs(s0[:2]).max() > 1e-3, s0

@@ -257,6 +257,8 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "        if self._zsl[0] is None and self._zsl[1] is None:\n            return False\n        for (_, a0)",
      "        if self._zsl[0] is not None and self._zsl[1] is None:\n            return False\n        for (_, a0)",
      "tests/test_simulator_branches.py::test_a_tip_bristle_whose_relaxation_rate_jumps_over_a_trial_is_unresolved"),
+    ("src/softslip/simulator.py", "stuck = [bool(x0.stuck[0]) and n > 0", "stuck = [bool(None) and n > 0",
+     "tests/test_simulator_branches.py::test_a_tip_listed_stuck_starts_at_zero_slip"),
 ]
 
 
