@@ -506,3 +506,20 @@ def test_a_tip_listed_stuck_starts_at_zero_slip(make_coupled):
             assert np.abs(s0).max() <= 1e-14, s0
         else:
             assert np.abs(s0[:2]).max() > 1e-3, s0
+
+
+def test_sticking_the_object_alone_removes_exactly_its_kinetic_energy(box):
+    """Simulator._project for the object alone with its ground contact stuck: the plastic
+    impulse zeroes the object's twist and returns the kinetic energy it removes,
+    0.5 v^T M_o v with M_o = diag(m, m, I_o) (the energy record's impulse column)."""
+    from softslip.contact import Contact
+    from softslip.system import System
+
+    sim = Simulator(System(box, Contact("ground", mu=0.1, lam=box.lambda_g)))
+    y = np.zeros(sim.size)
+    v = np.array([0.1, -0.05, 0.7])
+    y[3:6] = v
+    loss = sim._project(y, [False, True])
+    assert loss == pytest.approx(0.5 * (box.mass * (v[0] ** 2 + v[1] ** 2) + box.I_o * v[2] ** 2),
+                                 rel=1e-14)
+    assert np.all(y[3:6] == 0.0)

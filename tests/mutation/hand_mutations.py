@@ -172,8 +172,8 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "max(float(np.abs(G).max()), float(np.abs(a0).max()) / mu_N, 1e-300)",
      "max(float(np.abs(G).max()), 1e-300)",
      "tests/test_contact_layer.py::test_ellipsoid_max_dissipation_of_an_almost_immobile_contact_is_the_closed_form"),
-    ("src/softslip/contact/base.py", "    mu_N = mu * N\n    if not mu_N > 0.0:",
-     "    mu_N = mu * N\n    if not mu_N >= 0.0:",
+    ("src/softslip/contact/base.py", "        mu_N = mu * N\n        if not mu_N > 0.0:",
+     "        mu_N = mu * N\n        if not mu_N >= 0.0:",
      "tests/test_contact_layer.py::test_ellipsoid_max_dissipation_of_an_almost_immobile_contact_is_the_closed_form"),
     ("src/softslip/contact/contact.py", 'self.mu = _check(f"{self.name} friction coefficient mu"',
      "self.mu = _check(None", "tests/test_contact_layer.py::test_a_bad_friction_coefficient_is_refused_naming_the_contact"),
@@ -188,8 +188,8 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "else D / (np.asarray(a0) + np.asarray(G) @ f_e)",
      "tests/test_patch_law.py::test_max_dissipation_converges_for_ill_conditioned_mobilities"),
     ("src/softslip/control/robust.py",
-     "if not (isinstance(value, (int, float)) and math.isfinite(value)",
-     "if not (isinstance(value, (int, float)) or math.isfinite(value)",
+     '"dob_bandwidth"):\n            value = getattr(self, name)\n            if not (isinstance(value, (int, float)) and',
+     '"dob_bandwidth"):\n            value = getattr(self, name)\n            if not (isinstance(value, (int, float)) or',
      "tests/control/test_robust_controller.py::test_force_gains_refuse_negative_and_non_finite_values_by_name"),
     ("src/softslip/control/robust.py",
      'if self.normal_force == "sensor" and self.reading != "delayed":',
@@ -259,6 +259,9 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "tests/test_simulator_branches.py::test_a_tip_bristle_whose_relaxation_rate_jumps_over_a_trial_is_unresolved"),
     ("src/softslip/simulator.py", "stuck = [bool(x0.stuck[0]) and n > 0", "stuck = [bool(None) and n > 0",
      "tests/test_simulator_branches.py::test_a_tip_listed_stuck_starts_at_zero_slip"),
+    ("src/softslip/simulator.py", "            ke = 0.5 * float(y[s_vo] @ sys.obj._M3 @ y[s_vo])",
+     "            ke = 1.5 * float(y[s_vo] @ sys.obj._M3 @ y[s_vo])",
+     "tests/test_simulator_branches.py::test_sticking_the_object_alone_removes_exactly_its_kinetic_energy"),
 ]
 
 
