@@ -434,17 +434,15 @@ def test_an_incipient_grounds_max_dissipation_wrench_is_its_own_laws(make_couple
     np.testing.assert_allclose(F_g["disc"], F_g["ellipsoid"], rtol=1e-9, atol=0)
 
 
-def test_a_push_on_the_object_enters_the_coupled_eq_26_linearly(box, paper_finger):
+def test_a_push_on_the_object_enters_the_coupled_eq_26_linearly(make_coupled, box, paper_finger):
     """System.push (a constant external wrench on the object) with a finger in contact: under
     frozen hypotheses Eq. 26 is linear in its right-hand side, so the solution's change is
     linear in the push (doubling it doubles the change) and the object's Newton-Euler rows
     see it: pushed along +y, the object's y'' grows."""
-    from conftest import start_pose
     from softslip.contact import Contact
 
-    xy = EllipsePath().evaluate(0.0)[0]
-    q0 = start_pose(paper_finger, box, xy, 0.2)
-    qo0 = np.array([xy[0], xy[1], 0.0])
+    cs = make_coupled(N_ini=0.2)  # the paper's start pose (tests/conftest.py)
+    q0, qo0 = cs.q0, cs.qo0
     frozen = ((SLIP, SLIP), (np.array([1e-3, 0.0, 0.0]), np.array([1e-3, 0.0, 0.0])))
     v_o = np.array([1e-3, 0.0, 0.0])
     v0 = np.zeros(3)
