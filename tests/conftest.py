@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,14 @@ from softslip.planar_object import PlanarObject, load_object
 from softslip.robot import load_finger
 from softslip.system import System
 from softslip.tip import SoftTip
+
+# A job that a non-interactive shell starts with `&` inherits SIGINT ignored, and Python keeps an
+# inherited SIG_IGN: so would every child process the suite starts, and the tests that send
+# Ctrl-C to a child (a study's resume, the replay server) would see it ignored. The suite runs
+# its children as a terminal would: SIGINT raises KeyboardInterrupt (exec resets a handled
+# signal to its default in the child).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 # hypothesis keeps its example database and caches in the system's temporary folder, never in
 # the checkout
