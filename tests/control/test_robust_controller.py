@@ -325,7 +325,8 @@ def test_with_the_sensor_the_held_normal_force_is_the_solved_N_c():
     assert all(held == N for held, N in seen)
 
 
-def _seen_sol(ctrl, t):
+def _seen_sol(ctrl):
+    """A grid solution at the (d, d') of the controller's first seen call."""
     from types import SimpleNamespace
 
     return SimpleNamespace(d=ctrl._seen[0][3], d_dot=ctrl._seen[0][4], terms=None,
@@ -347,12 +348,12 @@ def test_the_model_terms_of_a_grid_state_are_those_of_that_state():
     v = np.zeros(3)
     d = ctrl.model.tip.d_of_N(0.05)
     ctrl._seen = [(0.0, qA, v, d, 0.0), (0.001, qB, v, d + 1e-4, 0.0)]
-    found = ctrl._model_terms(0.0, _seen_sol(ctrl, 0.0)).M.copy()  # compute() reuses its terms
+    found = ctrl._model_terms(0.0, _seen_sol(ctrl)).M.copy()  # compute() reuses its terms
     M_A = ctrl.model.compute(qA, v, d, 0.0).M.copy()
     M_B = ctrl.model.compute(qB, v, d + 1e-4, 0.0).M.copy()
     assert not np.array_equal(M_A, M_B)
     np.testing.assert_array_equal(found, M_A)
-    assert ctrl._model_terms(0.5, _seen_sol(ctrl, 0.5)) is None
+    assert ctrl._model_terms(0.5, _seen_sol(ctrl)) is None
 
 
 def test_every_grid_state_the_observer_cannot_use_is_counted():
@@ -361,7 +362,7 @@ def test_every_grid_state_the_observer_cannot_use_is_counted():
     ctrl._seen = [(0.0, np.zeros(3), np.zeros(3), 0.016, 0.0)]
     before = ctrl.n_dob_skipped
     for t in (0.5, 0.6, 0.7):  # never seen by output()
-        ctrl.step_start(t, _seen_sol(ctrl, t))
+        ctrl.step_start(t, _seen_sol(ctrl))
     assert ctrl.n_dob_skipped == before + 3
 
 
