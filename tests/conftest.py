@@ -44,6 +44,8 @@ try:
 except ImportError:  # pragma: no cover - hypothesis is in the test extra
     pass
 
+
+
 G = 9.81
 W_BOX = 0.02  # Table 2: the box height, the tip/object contact plane is z = W
 
@@ -269,6 +271,12 @@ def _checkout_paths() -> set[str] | None:
 
 def pytest_sessionstart(session):
     session.config._softslip_checkout = _checkout_paths()
+    # Build the native Pinocchio pass (softslip.robot.native) before the first test: a first
+    # build takes about a minute of one core and must not fall inside a test that times a child
+    # process. Where it cannot be built the suite runs on Pinocchio's Python API.
+    from softslip.robot import native
+
+    native.load()
 
 
 def _new_checkout_paths(session) -> list[str]:

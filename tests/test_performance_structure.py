@@ -117,15 +117,16 @@ def test_no_python_objects_outlive_a_step(setup) -> None:
 
 
 def test_rk4_stages_take_the_compiled_path_without_python_solutions(monkeypatch) -> None:
-    """The RK4 stages under frozen hypotheses are one compiled call each (System.stage_rates):
-    no Solution object and no Table-1 procedure in Python. Only the grid point's Table-1 solve
-    and the stationary contacts' step-end test build a Solution, about one per step; every
-    other Eq. 26 solve of paper-s1 is a compiled stage."""
+    """The RK4 stages under frozen hypotheses are compiled: three stages of a trial step in one
+    call where the finger's Pinocchio pass is native (System.paper_rk4), else one call each
+    (System.stage_rates); no Solution object and no Table-1 procedure in Python. Only the grid
+    point's Table-1 solve and the stationary contacts' step-end test build a Solution, about
+    one per step; every other Eq. 26 solve of paper-s1 is a compiled stage."""
     from softslip.system import System
 
     setup = build(load_scenario("paper-s1"))
     counts = {"solve": 0, "stage": 0}
-    solve, stage = System.solve, System.stage_rates
+    solve, stage, rk4 = System.solve, System.stage_rates, System.paper_rk4
 
     def counted_solve(self, *a, **k):
         counts["solve"] += k.get("stage") is None  # a Solution, not a compiled stage
@@ -137,8 +138,15 @@ def test_rk4_stages_take_the_compiled_path_without_python_solutions(monkeypatch)
         assert out is not None  # the compiled path never gave up on this run
         return out
 
+    def counted_rk4(self, *a, **k):
+        out = rk4(self, *a, **k)
+        assert out is not None  # the compiled trial step never gave up on this run
+        counts["stage"] += 3
+        return out
+
     monkeypatch.setattr(System, "solve", counted_solve)
     monkeypatch.setattr(System, "stage_rates", counted_stage)
+    monkeypatch.setattr(System, "paper_rk4", counted_rk4)
     _, run = _run(setup)
     assert run.ok, run.status
     per_step_solutions = counts["solve"] / run.n_steps

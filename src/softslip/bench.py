@@ -92,7 +92,15 @@ def machine_info() -> dict[str, Any]:
         "load_average": load,
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "not set"),
         "versions": versions,
+        "pinocchio_pass": _pinocchio_pass(),
     }
+
+
+def _pinocchio_pass() -> str:
+    """How the finger's Pinocchio pass runs (softslip.robot.native.status)."""
+    from .robot import native
+
+    return native.status()
 
 
 def _scenario(name: str, overrides: dict[str, Any] | None = None):
@@ -259,6 +267,7 @@ def format_bench(res: dict[str, Any]) -> str:
         f"python {v.get('python')}, softslip {v.get('softslip')}, pin {v.get('pin')}, "
         f"numpy {v.get('numpy')}, mujoco {v.get('mujoco')}; OPENBLAS_CORETYPE "
         f"{m['OPENBLAS_CORETYPE']}; load average {m['load_average']}",
+        f"Pinocchio pass: {m.get('pinocchio_pass', 'not recorded')}",
         f"best of {res['repeat']}; simulation only (no build, no writing)",
         "",
         f"{'scenario':24s} {'n':>2s} {'wall [s]':>9s} {'us/step':>9s} {'solves':>7s} "

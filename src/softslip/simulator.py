@@ -263,6 +263,8 @@ class Simulator:
         self._h_law = math.inf
         self._check_lim: np.ndarray | None = None
         self._compiled_command = None
+        self._fast_rk4 = None
+        self._cmd_mid: np.ndarray | None = None
         self._kin_key: bytes | None = None
         self._kin_count = -1
         self._kin_val: tuple | None = None
@@ -490,6 +492,10 @@ class Simulator:
             return self._etd_rk4(t, y, h, stuck, frozen)
         # classical RK4; the stage states and the combination in numpy's order (_kernels.rk4_*)
         k1 = self._first_stage(t, y, stuck, frozen)
+        if self._fast_rk4 is not None:
+            y1 = self._compiled_rk4(t, y, h, k1, frozen)
+            if y1 is not None:
+                return y1
         ys = np.empty_like(y)
         _kernels.rk4_point(y, k1, 0.5 * h, ys)
         k2 = self._deriv(t + 0.5 * h, ys, stuck, frozen)
@@ -502,6 +508,19 @@ class Simulator:
         y1 = np.empty_like(y)
         _kernels.rk4_combine(y, k1, k2, k3, k4, h / 6.0, y1)
         return y1
+
+    def _compiled_rk4(self, t, y, h, k1, frozen):
+        """Stages 2-4 of _rk4 in one compiled call (System.paper_rk4), or None: a stage must
+        take the Python path, which then computes the same stages and decides or stops."""
+        command, finger = self._compiled_command, self.system.finger
+        cmd = command(t + 0.5 * h, finger)
+        if cmd is None:
+            return None
+        if self._cmd_mid is None or self._cmd_mid.shape != cmd.shape:
+            self._cmd_mid = np.empty_like(cmd)
+        np.copyto(self._cmd_mid, cmd)
+        cmd_end = command(t + h, finger)
+        return self.system.paper_rk4(self._fast_rk4, y, k1, h, frozen, self._cmd_mid, cmd_end)
 
     def _etd_rk4(self, t, y, h, stuck, frozen):
         """RK4 for the mechanical state, ETD-RK4 (Cox and Matthews 2002) for the law states.
@@ -772,6 +791,11 @@ class Simulator:
         c = _Counters()
         self._check_lim = self._check_limits()
         self._compiled_command = getattr(self.drive, "compiled_command", None)
+        # the paper controller's RK4 trial steps in one compiled call (System.paper_rk4)
+        self._fast_rk4 = (
+            self.system.paper_rk4_kernel() if self._compiled_command is not None else None
+        )
+        self._cmd_mid = None
         self._cache = None
         self._terms_key = None
         self._kin_key = None

@@ -425,6 +425,70 @@ class System:
             yd[m + nz_c :] = gnd.law.rate(z_g, v_o, mu_g, lam_g)
         return yd
 
+    def paper_rk4_kernel(self):
+        """The compiled RK4 trial step of the paper controller on this system, or None.
+
+        Prepared once per run (softslip.simulator): stages 2-4 of an RK4 step in one call
+        (softslip._native_kernels.paper_rk4), for a plant whose Pinocchio pass is native
+        (softslip.robot.native), whose tip law has compiled rows and no internal state, and
+        whose tip lambda_c is fixed or SoftTip.lambda_c (Eq. 13). Otherwise the step takes
+        :meth:`stage_rates` per stage, which computes the same numbers.
+        """
+        from .tip import SoftTip
+
+        finger, tip = self.finger, self.tip
+        if finger is None or self.ground.law.n_states or tip.law.n_states:
+            return None
+        native = finger._native if finger._native_tried else finger._native_pass()
+        if native is None:
+            return None
+        lam_of = tip.lam_of
+        vec = np.full(7, math.nan)
+        if tip.lam is None:
+            owner = getattr(lam_of, "__self__", None)
+            if not isinstance(owner, SoftTip) or getattr(lam_of, "__func__", None) is not (
+                SoftTip.lambda_c
+            ):
+                return None  # a user's lambda_c(d): Python stages
+            vec[5], vec[6] = owner._lambda_ratio, owner.R
+        else:
+            vec[4] = tip.lam
+        ft = finger.tip
+        vec[0], vec[1], vec[2], vec[3] = ft.C_eq, ft.R, ft._log_c, ft._inv_gamma
+        from . import _native_kernels
+
+        n = self.n
+        work = tuple(np.empty(2 * n + 10) for _ in range(5))  # k2, k3, k4, stage state, y1
+        return _native_kernels.paper_rk4, native[1], finger._scratch, vec, work
+
+    def paper_rk4(self, prepared, y, k1, h, frozen, cmd_mid, cmd_end):
+        """y(t + h) of one RK4 step under frozen hypotheses and the paper controller, compiled
+        (:meth:`paper_rk4_kernel`), or None where a stage must take the Python path.
+
+        ``k1``: the first stage's rates; ``cmd_mid``, ``cmd_end``: the controller's command
+        vectors at t + h/2 and t + h (SlipController.compiled_command). Counts the Pinocchio
+        passes (Finger.n_compute) and solves it did.
+        """
+        kernel, handle, sc, vec, (k2, k3, k4, ys, y1) = prepared
+        if y.shape[0] != k2.shape[0] or len(frozen) < 3:
+            return None
+        if frozen is not self._hyp_of:
+            self._set_hypotheses(frozen)
+        if not self._hyp_compiled:
+            return None
+        finger = self.finger
+        code, passes = kernel(
+            handle, finger._buf, *sc, y, k1, h, cmd_mid, cmd_end, self._hyp, self._rows, self._A,
+            self._b, self._x, self._work, vec, self.tip.mu, frozen[2], self._lam_g,
+            self.slip_kinematics == "consistent", self.plane_z, self._tau, k2, k3, k4, ys, y1,
+        )
+        finger.n_compute += passes
+        if code:
+            self.n_solves += passes - 1
+            return None
+        self.n_solves += passes
+        return y1.copy()
+
     def _set_hypotheses(self, frozen) -> None:
         """hyp = [mode, compiled rows, reference (3)] per contact for stage_rates (kept while the
         same frozen hypotheses are used: the stages and locator iterations of a trial step)."""

@@ -28,6 +28,7 @@ from ..errors import ParameterError
 from ..tip import SoftTip
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_F64 = np.dtype(np.float64)
 
 
 @dataclass
@@ -112,11 +113,14 @@ class Finger:
             omega=views[7],
         )
         self._terms.J[3, n] = -1.0
+        self._native = None  # the native Pinocchio pass (softslip.robot.native), on first use
+        self._native_tried = False
 
     # The Pinocchio data is rebuilt on unpickling, so a Finger can be sent to worker processes.
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        for key in ("data", "_terms", "_zero_a", "n_compute"):
+        for key in ("data", "_terms", "_zero_a", "n_compute", "_native", "_native_tried", "_scratch",
+                    "_plant"):
             state.pop(key, None)
         return state
 
@@ -152,8 +156,20 @@ class Finger:
             d_dot: its rate [m/s] (ignored when d is None).
             plane_z: height of the contact plane [m], used when d is None.
         """
-        model, data, fid, t = self.model, self.data, self.frame_id, self._terms
+        t = self._terms
         self.n_compute += 1
+        native = self._native if self._native_tried else self._native_pass()
+        if native is not None and q_r.dtype == _F64 and v_r.dtype == _F64 and (
+            q_r.flags.c_contiguous and v_r.flags.c_contiguous
+        ):
+            # the same Pinocchio algorithms in one compiled call (softslip.robot.native)
+            t.d, t.d_dot = native[0](
+                native[1], q_r, v_r, d is None, float(plane_z if d is None else d),
+                float(d_dot or 0.0), self._buf, *self._scratch,
+            )
+            t.h[self.n] = self.tip.C_eq * t.d_dot - self.tip.N_el(t.d)  # the soft tip's row
+            return t
+        model, data, fid = self.model, self.data, self.frame_id
         # one kinematic pass (positions, velocities, zero joint accelerations), the joint
         # Jacobians and the tip frame's placement from it, then CRBA and RNEA
         pin.forwardKinematics(model, data, q_r, v_r, self._zero_a)
@@ -170,6 +186,26 @@ class Finger:
         )
         t.h[self.n] = self.tip.C_eq * t.d_dot - self.tip.N_el(t.d)  # the soft tip's row
         return t
+
+    def _native_pass(self):
+        """(kernel, plant handle) of the native Pinocchio pass, or None: Pinocchio's Python API
+        (softslip.robot.native.status says why)."""
+        from . import native
+
+        self._native_tried = True
+        plant = native.plant_for(self.model, self.frame_id)
+        if plant is None:
+            self._native = None
+            return None
+        from .. import _native_kernels
+
+        n = self.n
+        self._plant = plant  # owns the C++ model; freed with the finger
+        self._scratch = (
+            np.zeros((n, n)), np.zeros(n), np.zeros((6, n)), np.zeros(6), np.zeros(3), np.zeros(3)
+        )
+        self._native = (_native_kernels.finger_pass, plant.handle)
+        return self._native
 
     # ------------------------------------------------------------------ convenience API
     def _vector(self, name: str, x: np.ndarray, n: int, layout: str) -> np.ndarray:
