@@ -94,32 +94,42 @@ def _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, 
 
 
 @njit(cache=True)
-def paper_rk4(handle, buf, Mr, nle, J6, acc, w, p, y, k1, h, cmd_mid, cmd_end, hyp, rows, A, b,
-              x, W, tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k2, k3, k4, ys, y1):
-    """Stages 2-4 and the combination of one classical RK4 step (softslip.simulator) under
-    frozen Table-1 hypotheses and the paper controller, given the first stage's rates k1.
+def paper_rk4(handle, buf, Mr, nle, J6, acc, w, p, y, k1, fresh_k1, h, cmd_start, cmd_mid,
+              cmd_end, hyp, rows, A, b, x, W, tip, mu_c, mu_g, lam_g, consistent, plane_z, tau,
+              k2, k3, k4, ys, y1):
+    """One classical RK4 step (softslip.simulator) under frozen Table-1 hypotheses and the
+    paper controller.
 
-    The same operations, in the same order, as Simulator._rk4 over System.stage_rates: stage
-    states y + (h/2) k1, y + (h/2) k2, y + h k3 (:func:`softslip._kernels.rk4_point`), each one
-    :func:`_paper_stage` (``cmd_mid``: the path at t + h/2; ``cmd_end``: at t + h), then
+    The same operations, in the same order, as Simulator._rk4 over System.stage_rates: with
+    ``fresh_k1`` the first stage at y (``cmd_start``: the path at t) written into k1, else k1
+    as given (the step start's reused rates); the stage states y + (h/2) k1, y + (h/2) k2,
+    y + h k3 (:func:`softslip._kernels.rk4_point`), each one :func:`_paper_stage`
+    (``cmd_mid``: the path at t + h/2; ``cmd_end``: at t + h), then
     y1 = y + h/6 (k1 + 2 k2 + 2 k3 + k4). Returns (code, Pinocchio passes done): code 0 with
     y1 written, or the first failing stage's code (the caller then takes the Python stages,
     which decide, damp or stop the run as before).
     """
+    done = 0
+    if fresh_k1:
+        code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, y, cmd_start, hyp, rows, A, b, x,
+                            W, tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k1)
+        done = 1
+        if code:
+            return code, done
     rk4_point(y, k1, 0.5 * h, ys)
     code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd_mid, hyp, rows, A, b, x, W,
                         tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k2)
     if code:
-        return code, 1
+        return code, done + 1
     rk4_point(y, k2, 0.5 * h, ys)
     code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd_mid, hyp, rows, A, b, x, W,
                         tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k3)
     if code:
-        return code, 2
+        return code, done + 2
     rk4_point(y, k3, h, ys)
     code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd_end, hyp, rows, A, b, x, W,
                         tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k4)
     if code:
-        return code, 3
+        return code, done + 3
     rk4_combine(y, k1, k2, k3, k4, h / 6.0, y1)
-    return 0, 3
+    return 0, done + 3

@@ -264,7 +264,7 @@ class Simulator:
         self._check_lim: np.ndarray | None = None
         self._compiled_command = None
         self._fast_rk4 = None
-        self._cmd_mid: np.ndarray | None = None
+        self._cmd_bufs: tuple | None = None
         self._kin_key: bytes | None = None
         self._kin_count = -1
         self._kin_val: tuple | None = None
@@ -459,6 +459,11 @@ class Simulator:
         self._k1 = (t, y.tobytes(), modes, fbars, self._rates(y, sol))
 
     def _first_stage(self, t, y, stuck, frozen):
+        k1 = self._reused_k1(t, y, frozen)
+        return k1 if k1 is not None else self._deriv(t, y, stuck, frozen)
+
+    def _reused_k1(self, t, y, frozen):
+        """The step start's rates kept by _remember_start, if they are this stage's, or None."""
         k1 = self._k1
         if (
             k1 is not None
@@ -468,7 +473,7 @@ class Simulator:
             and k1[1] == y.tobytes()
         ):
             return k1[4]
-        return self._deriv(t, y, stuck, frozen)
+        return None
 
     def _decays(self, y, frozen):
         """The stiff relaxation rates a >= 0 of the law states at y (FrictionLaw.decay_rate)."""
@@ -491,11 +496,11 @@ class Simulator:
         if self._zsl[0] is not None or self._zsl[1] is not None:
             return self._etd_rk4(t, y, h, stuck, frozen)
         # classical RK4; the stage states and the combination in numpy's order (_kernels.rk4_*)
-        k1 = self._first_stage(t, y, stuck, frozen)
         if self._fast_rk4 is not None:
-            y1 = self._compiled_rk4(t, y, h, k1, frozen)
+            y1 = self._compiled_rk4(t, y, h, self._reused_k1(t, y, frozen), frozen)
             if y1 is not None:
                 return y1
+        k1 = self._first_stage(t, y, stuck, frozen)
         ys = np.empty_like(y)
         _kernels.rk4_point(y, k1, 0.5 * h, ys)
         k2 = self._deriv(t + 0.5 * h, ys, stuck, frozen)
@@ -510,17 +515,24 @@ class Simulator:
         return y1
 
     def _compiled_rk4(self, t, y, h, k1, frozen):
-        """Stages 2-4 of _rk4 in one compiled call (System.paper_rk4), or None: a stage must
-        take the Python path, which then computes the same stages and decides or stops."""
+        """_rk4 in one compiled call (System.paper_rk4): the four stages, or stages 2-4 when
+        the step start's rates are reused (``k1``). None: a stage must take the Python path,
+        which then computes the same stages and decides or stops."""
         command, finger = self._compiled_command, self.system.finger
-        cmd = command(t + 0.5 * h, finger)
-        if cmd is None:
-            return None
-        if self._cmd_mid is None or self._cmd_mid.shape != cmd.shape:
-            self._cmd_mid = np.empty_like(cmd)
-        np.copyto(self._cmd_mid, cmd)
+        bufs = self._cmd_bufs
+        for i, tau in ((0, t), (1, t + 0.5 * h)):  # the path at the stages' times
+            if i == 0 and k1 is not None:
+                continue  # the first stage's rates are given
+            cmd = command(tau, finger)
+            if cmd is None:
+                return None
+            if bufs is None:
+                bufs = self._cmd_bufs = (np.empty_like(cmd), np.empty_like(cmd))
+            np.copyto(bufs[i], cmd)  # the controller reuses its command vector
         cmd_end = command(t + h, finger)
-        return self.system.paper_rk4(self._fast_rk4, y, k1, h, frozen, self._cmd_mid, cmd_end)
+        if cmd_end is None:
+            return None
+        return self.system.paper_rk4(self._fast_rk4, y, k1, h, frozen, bufs[0], bufs[1], cmd_end)
 
     def _etd_rk4(self, t, y, h, stuck, frozen):
         """RK4 for the mechanical state, ETD-RK4 (Cox and Matthews 2002) for the law states.
@@ -795,7 +807,7 @@ class Simulator:
         self._fast_rk4 = (
             self.system.paper_rk4_kernel() if self._compiled_command is not None else None
         )
-        self._cmd_mid = None
+        self._cmd_bufs = None
         self._cache = None
         self._terms_key = None
         self._kin_key = None

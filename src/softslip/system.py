@@ -458,18 +458,19 @@ class System:
         from . import _native_kernels
 
         n = self.n
-        work = tuple(np.empty(2 * n + 10) for _ in range(5))  # k2, k3, k4, stage state, y1
+        work = tuple(np.empty(2 * n + 10) for _ in range(6))  # k1-k4, stage state, y1
         return _native_kernels.paper_rk4, native[1], finger._scratch, vec, work
 
-    def paper_rk4(self, prepared, y, k1, h, frozen, cmd_mid, cmd_end):
+    def paper_rk4(self, prepared, y, k1, h, frozen, cmd_start, cmd_mid, cmd_end):
         """y(t + h) of one RK4 step under frozen hypotheses and the paper controller, compiled
         (:meth:`paper_rk4_kernel`), or None where a stage must take the Python path.
 
-        ``k1``: the first stage's rates; ``cmd_mid``, ``cmd_end``: the controller's command
-        vectors at t + h/2 and t + h (SlipController.compiled_command). Counts the Pinocchio
-        passes (Finger.n_compute) and solves it did.
+        ``k1``: the first stage's rates, or None (then the kernel computes them);
+        ``cmd_start``, ``cmd_mid``, ``cmd_end``: the controller's command vectors at t, t + h/2
+        and t + h (SlipController.compiled_command; ``cmd_start`` is read only without k1).
+        Counts the Pinocchio passes (Finger.n_compute) and solves it did.
         """
-        kernel, handle, sc, vec, (k2, k3, k4, ys, y1) = prepared
+        kernel, handle, sc, vec, (k1_buf, k2, k3, k4, ys, y1) = prepared
         if y.shape[0] != k2.shape[0] or len(frozen) < 3:
             return None
         if frozen is not self._hyp_of:
@@ -478,7 +479,8 @@ class System:
             return None
         finger = self.finger
         code, passes = kernel(
-            handle, finger._buf, *sc, y, k1, h, cmd_mid, cmd_end, self._hyp, self._rows, self._A,
+            handle, finger._buf, *sc, y, k1_buf if k1 is None else k1, k1 is None, h, cmd_start,
+            cmd_mid, cmd_end, self._hyp, self._rows, self._A,
             self._b, self._x, self._work, vec, self.tip.mu, frozen[2], self._lam_g,
             self.slip_kinematics == "consistent", self.plane_z, self._tau, k2, k3, k4, ys, y1,
         )
