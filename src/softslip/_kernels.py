@@ -65,17 +65,7 @@ def finger_rows(J6, acc, w, p_tip, Mr, nle, v_r, from_plane, z_or_d, d_dot, buf)
             d_dot += J6[2, i] * v_r[i]
     else:
         d = z_or_d
-    m = n + 1
-    M = buf[0 : m * m].reshape((m, m))
-    o = m * m
-    h = buf[o : o + m]
-    o += m
-    J = buf[o : o + 4 * m].reshape((4, m))
-    o += 4 * m
-    Jdot_v = buf[o : o + 4]
-    o += 4
-    J_t = buf[o : o + 3 * n].reshape((3, n))
-    o += 3 * n
+    M, h, J, Jdot_v, J_t, Jt_dot_v, p_out, w_out = terms_views(buf, n)
     for i in range(n):
         for j in range(n):
             M[i, j] = Mr[i, j]
@@ -92,10 +82,29 @@ def finger_rows(J6, acc, w, p_tip, Mr, nle, v_r, from_plane, z_or_d, d_dot, buf)
     Jdot_v[2] = acc[5]
     Jdot_v[3] = acc[2]
     for k in range(3):
-        buf[o + k] = acc[k]  # J_t' q_r'
-        buf[o + 3 + k] = p_tip[k]
-        buf[o + 6 + k] = w[k]
+        Jt_dot_v[k] = acc[k]  # J_t' q_r'
+        p_out[k] = p_tip[k]
+        w_out[k] = w[k]
     return d, d_dot
+
+
+@njit(cache=True)
+def terms_views(buf, n):
+    """The FingerTerms arrays in Finger's one buffer (softslip.robot.finger.Finger), in order:
+    M (n+1, n+1), h (n+1), J (4, n+1), J' q' (4), J_t (3, n), J_t' q_r' (3), p_tip (3),
+    omega (3)."""
+    m = n + 1
+    o = m * m
+    M = buf[0:o].reshape((m, m))
+    h = buf[o : o + m]
+    o += m
+    J = buf[o : o + 4 * m].reshape((4, m))
+    o += 4 * m
+    Jdot_v = buf[o : o + 4]
+    o += 4
+    J_t = buf[o : o + 3 * n].reshape((3, n))
+    o += 3 * n
+    return M, h, J, Jdot_v, J_t, buf[o : o + 3], buf[o + 3 : o + 6], buf[o + 6 : o + 9]
 
 
 @njit(cache=True)

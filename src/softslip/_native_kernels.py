@@ -11,7 +11,7 @@ import math
 
 from numba import njit, types
 
-from ._kernels import finger_rows, paper_stage_rates, rk4_combine, rk4_point
+from ._kernels import finger_rows, paper_stage_rates, rk4_combine, rk4_point, terms_views
 from .robot import native
 
 if native.load() is None:  # pragma: no cover - the importer checks first
@@ -47,24 +47,6 @@ TIP_C_EQ, TIP_R, TIP_LOG_C, TIP_INV_GAMMA, TIP_LAM, TIP_LAM_RATIO, TIP_LAM_R, TI
 
 
 @njit(cache=True)
-def _terms_views(buf, n):
-    """The FingerTerms arrays in Finger's buffer (softslip.robot.finger.Finger.__post_init__):
-    M (n+1, n+1), h (n+1), J (4, n+1), J' q' (4), J_t (3, n), J_t' q_r' (3), p_tip (3)."""
-    m = n + 1
-    o = m * m
-    M = buf[0:o].reshape((m, m))
-    h = buf[o : o + m]
-    o += m
-    J = buf[o : o + 4 * m].reshape((4, m))
-    o += 4 * m
-    Jdot_v = buf[o : o + 4]
-    o += 4
-    J_t = buf[o : o + 3 * n].reshape((3, n))
-    o += 3 * n
-    return M, h, J, Jdot_v, J_t, buf[o : o + 3], buf[o + 3 : o + 6]
-
-
-@njit(cache=True)
 def _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, x, W, tip, mu_c,
                  mu_g, lam_g, consistent, plane_z, tau, yd):
     """One RK4 stage of the plant under the paper controller: Finger.compute (the Pinocchio
@@ -78,7 +60,7 @@ def _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, 
     R = tip[TIP_R]
     if not (0.0 < d < R):
         return 4
-    M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip = _terms_views(buf, n)
+    M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, _ = terms_views(buf, n)
     # SoftTip.N_el (Eq. 14), the same operations
     s = (R - d) * (R + d)
     N_el = math.exp((0.5 * math.log(s) - tip[TIP_LOG_C]) * tip[TIP_INV_GAMMA])
