@@ -611,11 +611,27 @@ def paper_stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, y, cmd,
     conditioned): the caller then takes the generic path, which raises or damps.
     """
     n = J.shape[1] - 1
+    return paper_stage_out(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, y, cmd, hyp, rows,
+                           mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, plane_z, tau, yd,
+                           np.empty(CTL_TAU0 + 5 * n))
+
+
+# paper_stage_out's ``ctl`` vector: the tip twist s_c (3), the commanded acceleration a (3),
+# N_des, then tau0 (n) and K (n, 4) row by row
+CTL_S, CTL_A, CTL_NDES, CTL_TAU0 = 0, 3, 6, 7
+
+
+@njit(cache=True)
+def paper_stage_out(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, y, cmd, hyp, rows,
+                    mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, plane_z, tau, yd, ctl):
+    """:func:`paper_stage_rates`, also writing what a Solution and the controller's
+    DriveOutput need into ``ctl`` (CTL_* indices): s_c, a, N_des, tau0 and K."""
+    n = J.shape[1] - 1
     v_r = y[n : 2 * n]
     q_o = y[2 * n : 2 * n + 3]
     v_o = y[2 * n + 3 : 2 * n + 6]
     G = np.empty((3, 3))
-    s_c = np.empty(3)
+    s_c = ctl[CTL_S : CTL_S + 3]
     tip_kinematics(J, p_tip, v_r, q_o, v_o, consistent, G, s_c)
     delta_s = math.sqrt(s_c[0] * s_c[0] + s_c[1] * s_c[1] + (lam_c * s_c[2]) * (lam_c * s_c[2]))
     Phi = max(cmd[CMD_PHI], delta_s)
@@ -627,15 +643,16 @@ def paper_stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, y, cmd,
     if r >= R:
         return 3
     d_des = math.sqrt((R - r) * (R + r))
-    a = np.empty(3)
+    ctl[CTL_NDES] = N_des
+    a = ctl[CTL_A : CTL_A + 3]
     rhs = np.empty(3)
     paper_command(cmd[CMD_X : CMD_X + 2], cmd[CMD_XD : CMD_XD + 2], cmd[CMD_XDD : CMD_XDD + 2],
                   q_o, v_o, v_r, p_tip, J_t, d_des, plane_z, cmd[CMD_KTV], cmd[CMD_KTP],
                   cmd[CMD_KNV], cmd[CMD_KNP], Jt_dot_v, a, rhs)
     qdd = np.empty(3)
     W3 = np.empty((3, 3))
-    tau0 = np.empty(n)
-    K = np.empty((n, 4))
+    tau0 = ctl[CTL_TAU0 : CTL_TAU0 + n]
+    K = ctl[CTL_TAU0 + n : CTL_TAU0 + 5 * n].reshape((n, 4))
     if not exact_torque(J_t, rhs, M, h, J, cmd[CMD_SIGMA_MIN], qdd, W3, tau0, K):
         return 3
     return stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp, rows,

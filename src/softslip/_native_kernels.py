@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, types
 
-from ._kernels import finger_rows, paper_stage_rates, rk4_combine, rk4_point, terms_views
+from ._kernels import CTL_TAU0, finger_rows, paper_stage_out, rk4_combine, rk4_point, terms_views
 from .robot import native
 
 if native.load() is None:  # pragma: no cover - the importer checks first
@@ -47,16 +48,25 @@ TIP_C_EQ, TIP_R, TIP_LOG_C, TIP_INV_GAMMA, TIP_LAM, TIP_LAM_RATIO, TIP_LAM_R, TI
 
 
 @njit(cache=True)
-def _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, x, W, tip, mu_c,
-                 mu_g, lam_g, consistent, plane_z, tau, yd):
-    """One RK4 stage of the plant under the paper controller: Finger.compute (the Pinocchio
+def paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, x, W, tip, mu_c,
+                mu_g, lam_g, consistent, plane_z, tau, yd, ctl, dd, fresh):
+    """One evaluation of the plant under the paper controller at the state ys, frozen Table-1
+    hypotheses (an RK4 stage, or System.solve with ``frozen``): Finger.compute (the Pinocchio
     pass, Eq. 29's rows, the soft tip's row C_eq d' - N_el(d) of Eq. 14 with d = z_tip - W
     from Eq. 12.3), lambda_c = lambda/r * r(d) (Eq. 13) and
-    softslip._kernels.paper_stage_rates. Returns its code, or 4 for a d outside (0, R) (the
-    Python path stops the run and names it)."""
+    softslip._kernels.paper_stage_out (the rates in yd, Eq. 26's solution in x, the
+    controller's output in ``ctl``). Writes dd = [d, d', lambda_c]. Returns its code, or 4 for
+    a d outside (0, R) (the Python path stops the run and names it). Without ``fresh`` the
+    finger's buffer already holds the terms of ys, with d, d' in dd[0], dd[1]: no pass."""
     n = Mr.shape[0]
-    d, d_dot = finger_pass(handle, ys[0:n], ys[n : 2 * n], True, plane_z, 0.0, buf, Mr, nle, J6,
-                           acc, w, p)
+    if fresh:
+        d, d_dot = finger_pass(handle, ys[0:n], ys[n : 2 * n], True, plane_z, 0.0, buf, Mr, nle,
+                               J6, acc, w, p)
+        dd[0] = d
+        dd[1] = d_dot
+    else:
+        d = dd[0]
+        d_dot = dd[1]
     R = tip[TIP_R]
     if not (0.0 < d < R):
         return 4
@@ -70,48 +80,55 @@ def _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, 
     if math.isnan(lam_c):  # SoftTip.lambda_c of the tip contact's SoftTip: ratio * r_of_d(d)
         R_l = tip[TIP_LAM_R]
         lam_c = tip[TIP_LAM_RATIO] * math.sqrt((R_l - d) * (R_l + d))
-    return paper_stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, ys, cmd, hyp,
-                             rows, mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, plane_z,
-                             tau, yd)
+    dd[2] = lam_c
+    return paper_stage_out(A, b, x, W, M, h, J, Jdot_v, J_t, Jt_dot_v, p_tip, ys, cmd, hyp, rows,
+                           mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, plane_z, tau, yd,
+                           ctl)
 
 
 @njit(cache=True)
-def paper_rk4(handle, buf, Mr, nle, J6, acc, w, p, y, k1, fresh_k1, h, cmd_start, cmd_mid,
+def paper_rk4(handle, buf, Mr, nle, J6, acc, w, p, y, k1, fresh_k1, k1_pass, h, cmd_start, cmd_mid,
               cmd_end, hyp, rows, A, b, x, W, tip, mu_c, mu_g, lam_g, consistent, plane_z, tau,
-              k2, k3, k4, ys, y1):
+              k2, k3, k4, ys, y1, dd):
     """One classical RK4 step (softslip.simulator) under frozen Table-1 hypotheses and the
     paper controller.
 
     The same operations, in the same order, as Simulator._rk4 over System.stage_rates: with
     ``fresh_k1`` the first stage at y (``cmd_start``: the path at t) written into k1, else k1
-    as given (the step start's reused rates); the stage states y + (h/2) k1, y + (h/2) k2,
-    y + h k3 (:func:`softslip._kernels.rk4_point`), each one :func:`_paper_stage`
+    as given (the step start's reused rates; ``k1_pass`` False: the buffer holds y's terms,
+    d and d' in dd, as for :func:`paper_stage`); the stage states y + (h/2) k1, y + (h/2) k2,
+    y + h k3 (:func:`softslip._kernels.rk4_point`), each one :func:`paper_stage`
     (``cmd_mid``: the path at t + h/2; ``cmd_end``: at t + h), then
-    y1 = y + h/6 (k1 + 2 k2 + 2 k3 + k4). Returns (code, Pinocchio passes done): code 0 with
-    y1 written, or the first failing stage's code (the caller then takes the Python stages,
-    which decide, damp or stop the run as before).
+    y1 = y + h/6 (k1 + 2 k2 + 2 k3 + k4). Returns (code, Pinocchio passes, stages solved):
+    code 0 with y1 written, or the first failing stage's code (the caller then takes the Python stages,
+    which decide, damp or stop the run as before). ``dd``: [d, d', lambda_c] of the last pass.
     """
-    done = 0
+    ctl = np.empty(CTL_TAU0 + 5 * Mr.shape[0])
+    passes = 0  # Pinocchio passes
+    solved = 0  # stages solved
     if fresh_k1:
-        code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, y, cmd_start, hyp, rows, A, b, x,
-                            W, tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k1)
-        done = 1
+        passes += 1 if k1_pass else 0
+        code = paper_stage(handle, buf, Mr, nle, J6, acc, w, p, y, cmd_start, hyp, rows, A, b, x,
+                           W, tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k1, ctl, dd, k1_pass)
         if code:
-            return code, done
-    rk4_point(y, k1, 0.5 * h, ys)
-    code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd_mid, hyp, rows, A, b, x, W,
-                        tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k2)
-    if code:
-        return code, done + 1
-    rk4_point(y, k2, 0.5 * h, ys)
-    code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd_mid, hyp, rows, A, b, x, W,
-                        tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k3)
-    if code:
-        return code, done + 2
-    rk4_point(y, k3, h, ys)
-    code = _paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd_end, hyp, rows, A, b, x, W,
-                        tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k4)
-    if code:
-        return code, done + 3
+            return code, passes, solved
+        solved += 1
+    for stage in range(3):
+        # stage states y + (h/2) k1, y + (h/2) k2, y + h k3 with the path at t + h/2, t + h/2, t + h
+        if stage == 0:
+            rk4_point(y, k1, 0.5 * h, ys)
+            k, cmd = k2, cmd_mid
+        elif stage == 1:
+            rk4_point(y, k2, 0.5 * h, ys)
+            k, cmd = k3, cmd_mid
+        else:
+            rk4_point(y, k3, h, ys)
+            k, cmd = k4, cmd_end
+        passes += 1
+        code = paper_stage(handle, buf, Mr, nle, J6, acc, w, p, ys, cmd, hyp, rows, A, b, x, W,
+                           tip, mu_c, mu_g, lam_g, consistent, plane_z, tau, k, ctl, dd, True)
+        if code:
+            return code, passes, solved
+        solved += 1
     rk4_combine(y, k1, k2, k3, k4, h / 6.0, y1)
-    return 0, done + 3
+    return 0, passes, solved

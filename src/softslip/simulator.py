@@ -77,7 +77,7 @@ import numpy as np
 
 from . import _kernels
 from .contact import ContactState
-from .control.base import Drive
+from .control.base import Drive, DriveOutput
 from .errors import ParameterError
 from .guards import BoundExceeded, Bounds, check_sample
 from .results import contract_records
@@ -284,6 +284,10 @@ class Simulator:
                 self._from_cache = True
                 return result
         self._from_cache = False
+        if frozen is not None and self._fast_rk4 is not None:
+            fast = self._compiled_solve(t, y, frozen)
+            if fast is not None:
+                return fast
         sys = self.system
         if sys.finger is not None:
             q_r, v_r, q_o, v_o, terms, kin, out = self._drive_at(t, y)
@@ -302,6 +306,30 @@ class Simulator:
                 if modes[i] == STATIONARY and (i == 1 or self.n):
                     stuck[i] = True
         return sol, modes, fbars, out
+
+    def _compiled_solve(self, t, y, frozen):
+        """_eval under frozen hypotheses with the paper controller, compiled
+        (System.paper_solve): (solution, modes, fbars, drive output), or None (the Python path
+        solves, and reports what it must)."""
+        cmd = self._compiled_command(t, self.system.finger)
+        if cmd is None:
+            return None
+        x_des = cmd[_kernels.CMD_X : _kernels.CMD_X + 2].copy()
+        current = self._terms_current(y)
+        res = self.system.paper_solve(self._fast_rk4, y, frozen, cmd, current)
+        if res is None:
+            return None
+        if not current:  # the finger's terms are now those of y (Finger.compute's contract)
+            self._terms_key = self._state_key(y)
+            self._terms_count = self.system.finger.n_compute
+        sol, ctl = res
+        n = self.n
+        o = _kernels.CTL_TAU0
+        out = DriveOutput(
+            ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4),
+            ctl[_kernels.CTL_A : _kernels.CTL_A + 3], x_des, float(ctl[_kernels.CTL_NDES]),
+        )
+        return sol, frozen[0], frozen[1], out
 
     def _zs(self, y):
         """(tip, ground) internal law states in y (None for a hybrid law)."""
@@ -332,6 +360,17 @@ class Simulator:
         terms = self.system.finger_terms(q_r, v_r)[0]
         self._terms_key, self._terms_count = key, finger.n_compute
         return terms
+
+    def _state_key(self, y):
+        """_terms_at's key of the finger state in y."""
+        return (y[self._sl[0]].tobytes(), y[self._sl[1]].tobytes())
+
+    def _terms_current(self, y) -> bool:
+        """Whether the finger's shared terms are those of the finger state in y."""
+        return (
+            self._terms_count == self.system.finger.n_compute
+            and self._terms_key == self._state_key(y)
+        )
 
     def _check_d(self, d: float, t: float) -> None:
         R = self.system.finger.tip.R
@@ -532,7 +571,10 @@ class Simulator:
         cmd_end = command(t + h, finger)
         if cmd_end is None:
             return None
-        return self.system.paper_rk4(self._fast_rk4, y, k1, h, frozen, bufs[0], bufs[1], cmd_end)
+        return self.system.paper_rk4(
+            self._fast_rk4, y, k1, h, frozen, bufs[0], bufs[1], cmd_end,
+            k1 is None and self._terms_current(y),
+        )
 
     def _etd_rk4(self, t, y, h, stuck, frozen):
         """RK4 for the mechanical state, ETD-RK4 (Cox and Matthews 2002) for the law states.

@@ -459,37 +459,110 @@ class System:
 
         n = self.n
         work = tuple(np.empty(2 * n + 10) for _ in range(6))  # k1-k4, stage state, y1
-        return _native_kernels.paper_rk4, native[1], finger._scratch, vec, work
+        work += (np.empty(3), np.empty(_kernels.CTL_TAU0 + 5 * n))  # [d, d', lambda_c], ctl
+        return _native_kernels, native[1], finger._scratch, vec, work
 
-    def paper_rk4(self, prepared, y, k1, h, frozen, cmd_start, cmd_mid, cmd_end):
+    def paper_rk4(self, prepared, y, k1, h, frozen, cmd_start, cmd_mid, cmd_end, current=False):
         """y(t + h) of one RK4 step under frozen hypotheses and the paper controller, compiled
         (:meth:`paper_rk4_kernel`), or None where a stage must take the Python path.
 
         ``k1``: the first stage's rates, or None (then the kernel computes them);
         ``cmd_start``, ``cmd_mid``, ``cmd_end``: the controller's command vectors at t, t + h/2
         and t + h (SlipController.compiled_command; ``cmd_start`` is read only without k1).
+        ``current``: the finger's shared terms are those of y (no pass for the first stage).
         Counts the Pinocchio passes (Finger.n_compute) and solves it did.
         """
-        kernel, handle, sc, vec, (k1_buf, k2, k3, k4, ys, y1) = prepared
-        if y.shape[0] != k2.shape[0] or len(frozen) < 3:
-            return None
-        if frozen is not self._hyp_of:
-            self._set_hypotheses(frozen)
-        if not self._hyp_compiled:
+        kern, handle, sc, vec, (k1_buf, k2, k3, k4, ys, y1, dd, _) = prepared
+        if not self._frozen_compiled(y, k2, frozen):
             return None
         finger = self.finger
-        code, passes = kernel(
-            handle, finger._buf, *sc, y, k1_buf if k1 is None else k1, k1 is None, h, cmd_start,
+        if current:
+            dd[0], dd[1] = finger._terms.d, finger._terms.d_dot
+        code, passes, solved = kern.paper_rk4(
+            handle, finger._buf, *sc, y, k1_buf if k1 is None else k1, k1 is None, not current,
+            h, cmd_start,
             cmd_mid, cmd_end, self._hyp, self._rows, self._A,
             self._b, self._x, self._work, vec, self.tip.mu, frozen[2], self._lam_g,
             self.slip_kinematics == "consistent", self.plane_z, self._tau, k2, k3, k4, ys, y1,
+            dd,
         )
-        finger.n_compute += passes
-        if code:
-            self.n_solves += passes - 1
+        self._passed(passes, dd)
+        self.n_solves += solved
+        return None if code else y1.copy()
+
+    def _frozen_compiled(self, y, like, frozen) -> bool:
+        """Whether the compiled paper stages apply to this state and these frozen hypotheses."""
+        if y.shape[0] != like.shape[0] or len(frozen) < 3:
+            return False
+        if frozen is not self._hyp_of:
+            self._set_hypotheses(frozen)
+        return self._hyp_compiled
+
+    def _passed(self, passes: int, dd: np.ndarray) -> None:
+        """After compiled Pinocchio passes: the finger's shared terms hold the last pass's
+        arrays; give them its d, d' and count the passes (Finger.n_compute)."""
+        if passes:
+            t = self.finger._terms
+            t.d, t.d_dot = float(dd[0]), float(dd[1])
+            self.finger.n_compute += passes
+
+    def paper_solve(self, prepared, y, frozen, cmd, current=False):
+        """:meth:`solve` with ``frozen`` at y under the paper controller, compiled
+        (softslip._native_kernels.paper_stage; the same kernels as the Python path), or None
+        where the Python path must solve (two stationary contacts: their conditioning test and
+        regularisation; a stage code). ``cmd``: the controller's command vector at t;
+        ``current``: the finger's shared terms are those of y (no Pinocchio pass).
+
+        Returns (solution, controller ctl vector: softslip._kernels.CTL_*), the solution's
+        terms being the finger's shared terms of y (Finger.compute's contract).
+        """
+        modes = frozen[0]
+        if modes[0] == STATIONARY and modes[1] == STATIONARY:
             return None
-        self.n_solves += passes
-        return y1.copy()
+        kern, handle, sc, vec, (k1_buf, _, _, _, _, _, dd, ctl) = prepared
+        if not self._frozen_compiled(y, k1_buf, frozen):
+            return None
+        finger, n = self.finger, self.n
+        mu_c, mu_g, lam_g = self.tip.mu, frozen[2], self._lam_g
+        if current:
+            dd[0], dd[1] = finger._terms.d, finger._terms.d_dot
+        code = kern.paper_stage(
+            handle, finger._buf, *sc, y, cmd, self._hyp, self._rows, self._A, self._b, self._x,
+            self._work, vec, mu_c, mu_g, lam_g, self.slip_kinematics == "consistent",
+            self.plane_z, self._tau, k1_buf, ctl, dd, not current,
+        )
+        self._passed(0 if current else 1, dd)
+        if code:
+            return None
+        self.n_solves += 1
+        x, ctl = self._x.copy(), ctl.copy()
+        d, d_dot, lam_c = float(dd[0]), float(dd[1]), float(dd[2])
+        o = _kernels.CTL_TAU0
+        tau0, K = ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4)
+        q_o, v_o = y[2 * n : 2 * n + 3], y[2 * n + 3 : 2 * n + 6]
+        Fc, Fg = x[n + 7 : n + 11], x[n + 11 : n + 15]
+        sol = Solution(
+            qdd=x[: n + 1],
+            qsdd=x[n + 1 : n + 4],
+            qodd=x[n + 4 : n + 7],
+            F_c=Fc,
+            F_g=Fg,
+            tau=tau0 + K @ Fc,
+            s_c=ctl[_kernels.CTL_S : _kernels.CTL_S + 3],
+            s_g=v_o,
+            lam_c=lam_c,
+            lam_g=lam_g,
+            mu_c=mu_c,
+            mu_g=mu_g,
+            B_c=self.tip.law.load_ratio(Fc[:3], Fc[3], mu_c, lam_c),
+            B_g=self.ground.law.at_pose(q_o).load_ratio(Fg[:3], Fg[3], mu_g, lam_g),
+            state_c=modes[0],
+            state_g=modes[1],
+            d=d,
+            d_dot=d_dot,
+            terms=finger._terms,
+        )
+        return sol, ctl
 
     def _set_hypotheses(self, frozen) -> None:
         """hyp = [mode, compiled rows, reference (3)] per contact for stage_rates (kept while the
