@@ -176,12 +176,15 @@ def test_finger_pickles_without_its_native_plant():
 
 
 @needs_native
-def test_compiled_rk4_equals_the_python_stages():
-    """paper-s1's first 0.3 s with the RK4 trial steps compiled (System.paper_rk4) and with the
-    per-stage Python path: every recorded array identical."""
+@pytest.mark.parametrize("name, t_end", [("paper-s1", 0.3), ("paper-s2-mu0.3", 2.0), ("finger-edu", 0.3)])
+def test_compiled_rk4_equals_the_python_stages(name, t_end):
+    """A run with the RK4 trial steps and the frozen solves compiled (System.paper_rk4,
+    System.paper_solve) and with the per-stage Python path: every recorded array and every
+    counter identical (paper-s2-mu0.3 over 2 s: halved sub-steps, stiff-stop tests and two
+    located friction-band edges)."""
     from softslip.system import System
 
-    setup = build(load_scenario("paper-s1").with_overrides({"sim.t_end": 0.3}))
+    setup = build(load_scenario(name).with_overrides({"sim.t_end": t_end}))
     runs = []
     for compiled in (True, False):
         sim = Simulator(setup.system, setup.controller)
