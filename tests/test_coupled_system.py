@@ -350,14 +350,33 @@ def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
     counting("assemble_solve", lambda code: 1)
     counting("stage_rates", lambda code: code == 0)
     counting("paper_stage_rates", lambda code: code == 0)
+    from softslip.robot import native
+
+    compiled = ["paper_stage_rates"]
+    if native.load() is not None:
+        # the native pass's kernels: a whole RK4 step (its third result: the stages it solved)
+        # and the frozen solve of a step's end (softslip._native_kernels)
+        from softslip import _native_kernels
+
+        for name, solved_if in (("paper_rk4", lambda res: res[2]), ("paper_stage", lambda c: c == 0)):
+            fn = getattr(_native_kernels, name)
+
+            def wrapper(*args, fn=fn, name=name, solved_if=solved_if):
+                res = fn(*args)
+                counts["solved"] += solved_if(res)
+                counts[name] = counts.get(name, 0) + solved_if(res)
+                return res
+
+            monkeypatch.setattr(_native_kernels, name, wrapper)
+            compiled.append(name)
     cs = make_coupled(N_ini=0.05)
     run = _closed_loop(cs, t_end=0.02, dt=1e-3)
     assert run.ok, run.status
     assert counts["solved"] > 4 * 20  # at least one RK4 step of 4 stages per grid step
     assert cs.system.n_solves == counts["solved"]
     # the paper controller's RK4 stages stay compiled end to end (path, command, solve): at
-    # least 4 per grid step solved by the compiled stage, none handed to the Python path
-    assert counts["paper_stage_rates"] >= 4 * 20
+    # least 4 per grid step solved by a compiled stage, none handed to the Python path
+    assert sum(counts.get(name, 0) for name in compiled) >= 4 * 20
 
 
 class _PythonRowsEllipsoid(EllipsoidLaw):

@@ -445,11 +445,9 @@ class System:
         lam_of = tip.lam_of
         vec = np.full(7, math.nan)
         if tip.lam is None:
-            owner = getattr(lam_of, "__self__", None)
-            if not isinstance(owner, SoftTip) or getattr(lam_of, "__func__", None) is not (
-                SoftTip.lambda_c
-            ):
+            if getattr(lam_of, "__func__", None) is not SoftTip.lambda_c:
                 return None  # a user's lambda_c(d): Python stages
+            owner = lam_of.__self__  # the SoftTip whose Eq. 13 this is
             vec[5], vec[6] = owner._lambda_ratio, owner.R
         else:
             vec[4] = tip.lam

@@ -122,6 +122,9 @@ def _worker_state(_job) -> dict:
 
     loaded = [name for name in dir(_kernels)
               if getattr(getattr(_kernels, name), "signatures", None)]
+    native = sys.modules.get("softslip._native_kernels")  # with the native Pinocchio pass
+    if native is not None:
+        loaded += [name for name in dir(native) if getattr(getattr(native, name), "signatures", None)]
     return {"pid": os.getpid(), "ppid": os.getppid(), "warm": preload.WARM,
             "pinocchio": "pinocchio" in sys.modules, "kernels": loaded}
 
@@ -146,4 +149,12 @@ def test_pool_workers_are_forks_of_the_warm_fork_server():
         assert state["ppid"] == server and state["pid"] != os.getpid()
         assert state["warm"] is True and state["pinocchio"] is True
         # the kernels of a paper-s1 step: the step's rates and the finger's rows at least
-        assert {"finger_rows", "paper_stage_rates"} <= set(state["kernels"])
+        # (with the native Pinocchio pass: the pass, a whole RK4 step and the frozen solve)
+        from softslip.robot import native
+
+        expected = (
+            {"finger_pass", "paper_rk4", "paper_stage"}
+            if native.load() is not None
+            else {"finger_rows", "paper_stage_rates"}
+        )
+        assert expected <= set(state["kernels"])
