@@ -845,7 +845,8 @@ class Simulator:
         c = _Counters()
         self._check_lim = self._check_limits()
         self._compiled_command = getattr(self.drive, "compiled_command", None)
-        # the paper controller's RK4 trial steps in one compiled call (System.paper_rk4)
+        # the paper controller's RK4 trial steps and frozen solves, each one compiled call
+        # (System.paper_rk4, System.paper_solve)
         self._fast_rk4 = (
             self.system.paper_rk4_kernel() if self._compiled_command is not None else None
         )

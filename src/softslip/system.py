@@ -426,13 +426,14 @@ class System:
         return yd
 
     def paper_rk4_kernel(self):
-        """The compiled RK4 trial step of the paper controller on this system, or None.
+        """The compiled paper-controller kernels prepared for this system, or None.
 
-        Prepared once per run (softslip.simulator): stages 2-4 of an RK4 step in one call
-        (softslip._native_kernels.paper_rk4), for a plant whose Pinocchio pass is native
-        (softslip.robot.native), whose tip law has compiled rows and no internal state, and
-        whose tip lambda_c is fixed or SoftTip.lambda_c (Eq. 13). Otherwise the step takes
-        :meth:`stage_rates` per stage, which computes the same numbers.
+        Prepared once per run (softslip.simulator) for :meth:`paper_rk4` (a whole RK4 trial
+        step in one call, softslip._native_kernels.paper_rk4) and :meth:`paper_solve` (a
+        frozen-hypotheses solve, softslip._native_kernels.paper_stage): for a plant whose
+        Pinocchio pass is native (softslip.robot.native), whose laws have no internal state,
+        and whose tip lambda_c is fixed or SoftTip.lambda_c (Eq. 13). Otherwise the step takes
+        :meth:`stage_rates` per stage and :meth:`solve`, which compute the same numbers.
         """
         from .tip import SoftTip
 
@@ -442,23 +443,25 @@ class System:
         native = finger._native if finger._native_tried else finger._native_pass()
         if native is None:
             return None
+        from . import _native_kernels as nk
+
         lam_of = tip.lam_of
-        vec = np.full(7, math.nan)
+        vec = np.full(nk.TIP_SIZE, math.nan)  # the tip's constants (nk.TIP_*)
         if tip.lam is None:
             if getattr(lam_of, "__func__", None) is not SoftTip.lambda_c:
                 return None  # a user's lambda_c(d): Python stages
             owner = lam_of.__self__  # the SoftTip whose Eq. 13 this is
-            vec[5], vec[6] = owner._lambda_ratio, owner.R
+            vec[nk.TIP_LAM_RATIO], vec[nk.TIP_LAM_R] = owner._lambda_ratio, owner.R
         else:
-            vec[4] = tip.lam
+            vec[nk.TIP_LAM] = tip.lam
         ft = finger.tip
-        vec[0], vec[1], vec[2], vec[3] = ft.C_eq, ft.R, ft._log_c, ft._inv_gamma
-        from . import _native_kernels
+        vec[nk.TIP_C_EQ], vec[nk.TIP_R] = ft.C_eq, ft.R
+        vec[nk.TIP_LOG_C], vec[nk.TIP_INV_GAMMA] = ft._log_c, ft._inv_gamma
 
         n = self.n
         work = tuple(np.empty(2 * n + 10) for _ in range(6))  # k1-k4, stage state, y1
         work += (np.empty(3), np.empty(_kernels.CTL_TAU0 + 5 * n))  # [d, d', lambda_c], ctl
-        return _native_kernels, native[1], finger._scratch, vec, work
+        return nk, native[1], finger._scratch, vec, work
 
     def paper_rk4(self, prepared, y, k1, h, frozen, cmd_start, cmd_mid, cmd_end, current=False):
         """y(t + h) of one RK4 step under frozen hypotheses and the paper controller, compiled
