@@ -117,7 +117,12 @@ def library_path() -> Path | None:
     inputs = _build_inputs()
     if root is None or isinstance(inputs, str):
         return None
-    return root / "native" / f"pin_terms-{inputs[2]}.so"
+    return _cached(root, inputs[2])
+
+
+def _cached(root: Path, key: str) -> Path:
+    """The library's place in the cache folder ``root`` for the build inputs' ``key``."""
+    return root / "native" / f"pin_terms-{key}.so"
 
 
 def _build(path: Path, cmd: list[str]) -> None:
@@ -158,15 +163,15 @@ def load() -> ctypes.CDLL | None:
         return None
     from .._cache import cache_dir
 
-    if cache_dir() is None:
+    root = cache_dir()
+    if root is None:
         _STATUS = "off (SOFTSLIP_CACHE_DIR=off: nowhere to keep the build): Pinocchio's Python API"
         return None
-    inputs = _build_inputs()
+    inputs = _build_inputs()  # runs the compiler once (its version is in the key)
     if isinstance(inputs, str):
         _STATUS = f"unavailable ({inputs}): Pinocchio's Python API"
         return None
-    path = library_path()
-    assert path is not None
+    path = _cached(root, inputs[2])
     try:
         if not path.is_file():
             _build(path, inputs[1])
