@@ -354,11 +354,16 @@ def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
 
     compiled = ["paper_stage_rates"]
     if native.load() is not None:
-        # the native pass's kernels: a whole RK4 step (its third result: the stages it solved)
-        # and the frozen solve of a step's end (softslip._native_kernels)
+        # the native pass's kernels: a whole RK4 step (its third result: the stages it solved),
+        # the frozen solve of a step's end and the run of steps without events (its third
+        # result: the stages it solved) (softslip._native_kernels)
         from softslip import _native_kernels
 
-        for name, solved_if in (("paper_rk4", lambda res: res[2]), ("paper_stage", lambda c: c == 0)):
+        for name, solved_if in (
+            ("paper_rk4", lambda res: res[2]),
+            ("paper_stage", lambda c: c == 0),
+            ("paper_run", lambda res: res[2]),
+        ):
             fn = getattr(_native_kernels, name)
 
             def wrapper(*args, fn=fn, name=name, solved_if=solved_if):

@@ -117,16 +117,18 @@ def test_no_python_objects_outlive_a_step(setup) -> None:
 
 
 def test_rk4_stages_take_the_compiled_path_without_python_solutions(monkeypatch) -> None:
-    """The RK4 stages under frozen hypotheses are compiled: three stages of a trial step in one
-    call where the finger's Pinocchio pass is native (System.paper_rk4), else one call each
+    """The RK4 stages under frozen hypotheses are compiled: the steps without hybrid events
+    in one call where the finger's Pinocchio pass is native (System.paper_run), a trial step's
+    three stages in one call on the other steps (System.paper_rk4), else one call each
     (System.stage_rates); no Solution object and no Table-1 procedure in Python. Only the grid
-    point's Table-1 solve and the stationary contacts' step-end test build a Solution, about
-    one per step; every other Eq. 26 solve of paper-s1 is a compiled stage."""
+    points that the step loop takes in Python build a Solution (its Table-1 solve), far fewer
+    than one per step; every other Eq. 26 solve of paper-s1 is a compiled stage."""
     from softslip.system import System
 
     setup = build(load_scenario("paper-s1"))
     counts = {"solve": 0, "stage": 0}
     solve, stage, rk4 = System.solve, System.stage_rates, System.paper_rk4
+    run_steps = System.paper_run
 
     def counted_solve(self, *a, **k):
         counts["solve"] += k.get("stage") is None  # a Solution, not a compiled stage
@@ -144,14 +146,23 @@ def test_rk4_stages_take_the_compiled_path_without_python_solutions(monkeypatch)
         counts["stage"] += 3
         return out
 
+    def counted_run(self, *a, **k):
+        before = self.n_solves
+        out = run_steps(self, *a, **k)
+        assert out is not None  # the compiled steps never gave up on this run
+        counts["stage"] += self.n_solves - before
+        return out
+
     monkeypatch.setattr(System, "solve", counted_solve)
     monkeypatch.setattr(System, "stage_rates", counted_stage)
     monkeypatch.setattr(System, "paper_rk4", counted_rk4)
+    monkeypatch.setattr(System, "paper_run", counted_run)
     _, run = _run(setup)
     assert run.ok, run.status
     per_step_solutions = counts["solve"] / run.n_steps
     per_step_stages = counts["stage"] / run.n_steps
-    # 3 fresh stages per trial step (the first reuses the grid solve), more on split steps and
-    # in the event locators (4.4 per step over paper-s1's 2 s)
-    assert 3.0 <= per_step_stages <= 5.0, per_step_stages
-    assert per_step_solutions <= 1.5, per_step_solutions
+    # 4 stages per trial step (the step end's solve is the next grid solve, so the first stage
+    # is solved again under that step's hypotheses) and the step end's solve; more on split
+    # steps and in the event locators (5.8 per step over paper-s1's 2 s)
+    assert 4.0 <= per_step_stages <= 6.0, per_step_stages
+    assert per_step_solutions <= 0.3, per_step_solutions

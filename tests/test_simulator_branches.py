@@ -443,6 +443,9 @@ def test_with_the_box_stuck_every_grid_step_starts_from_the_kept_solve(make_coup
     class CountsHits(Simulator):
         hits = 0
 
+        def _run_kernel_for(self, n_steps):
+            return None  # the step loop's own grid points (the compiled run keeps it likewise)
+
         def _eval(self, *args, **kw):
             out = super()._eval(*args, **kw)
             type(self).hits += self._from_cache

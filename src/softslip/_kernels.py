@@ -398,6 +398,17 @@ def rates(n, y, qdd, qodd, F_c, F_g, tau, s_c, ground_stationary, C_eq, d_dot, y
 
 
 @njit(cache=True)
+def torque(tau0, K, F_c, tau):
+    """tau = tau0 + K F_c (DriveOutput: the joint torques for the tip wrench F_c) [N m], the
+    one summation order of every solve (compiled stages and System.solve)."""
+    for i in range(tau0.shape[0]):
+        s = 0.0
+        for k in range(4):
+            s += K[i, k] * F_c[k]
+        tau[i] = tau0[i] + s
+
+
+@njit(cache=True)
 def stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp, rows,
                 mu_c, lam_c, mu_g, lam_g, consistent, C_eq, d_dot, tau, yd):
     """One RK4 stage under frozen Table-1 hypotheses: rows, Eq. 26, its solve and dy/dt.
@@ -425,11 +436,7 @@ def stage_rates(A, b, x, W, M, h, J, Jdot_v, J_t, p_tip, y, G, s_c, tau0, K, hyp
     if code == FAILED or code == NEEDS_COND:
         return 2
     f0 = n + 7
-    for i in range(n):
-        s = 0.0
-        for k in range(4):
-            s += K[i, k] * x[f0 + k]
-        tau[i] = tau0[i] + s
+    torque(tau0, K, x[f0 : f0 + 4], tau)
     rates(n, y, x[: n + 1], x[n + 4 : n + 7], x[f0 : f0 + 4], x[n + 11 : n + 15], tau, s_c,
           mode_g == STATIONARY, C_eq, d_dot, yd)
     return 0
@@ -709,6 +716,109 @@ def checks_pass(y, F_c, F_g, tau, d, d_dot, p_tip, lim, effort, torque_stop):
     xl, yl = c * dx + s * dy, -s * dx + c * dy
     margin = 1.0 - 1e-12
     return abs(xl) <= lim[CHK_HALF_A] * margin and abs(yl) <= lim[CHK_HALF_B] * margin
+
+
+# the step loop's slip tests (softslip.simulator): a twist below V_EPS [m/s] has stopped; a
+# trial step whose sliding twist turns by more than acos(sqrt(RESOLVED_COS2)) ~ 26 degrees
+# is under-resolved
+V_EPS = 1e-14
+RESOLVED_COS2 = 0.81
+
+
+@njit(cache=True)
+def slip_dot(a, b, lam):
+    """<a, b>_lambda = a_x b_x + a_y b_y + lambda^2 a_theta b_theta: the metric diag(1, 1,
+    lambda^2) of sliding twists (Eq. 23's delta_s^2 for a = b)."""
+    return a[0] * b[0] + a[1] * b[1] + lam * lam * a[2] * b[2]
+
+
+@njit(cache=True)
+def slip_unresolved(a0, a1, lam):
+    """Whether a trial step did not resolve a sliding twist going from a0 to a1
+    (Simulator._under_resolved): it turns by more than ~26 degrees (cos^2 below RESOLVED_COS2)
+    or, continued through a reversal (a1 flipped when <a0, a1> < 0), changes by more than its
+    own size, in the lambda metric."""
+    n0 = slip_dot(a0, a0, lam)
+    n1 = slip_dot(a1, a1, lam)
+    dot = slip_dot(a0, a1, lam)
+    sgn = 1.0 if dot >= 0.0 else -1.0
+    d0 = sgn * a1[0] - a0[0]
+    d1 = sgn * a1[1] - a0[1]
+    d2 = sgn * a1[2] - a0[2]
+    dd = d0 * d0 + d1 * d1 + lam * lam * d2 * d2
+    return dot * dot < RESOLVED_COS2 * n0 * n1 or dd > n0
+
+
+@njit(cache=True)
+def slip_stops(a0, a1, lam):
+    """Whether a sliding twist going from a0 to a1 over a trial step may reverse or stop in it
+    (Simulator._find_event's candidates): <a0, a1>_lambda <= 0, or |a1|_lambda < V_EPS."""
+    return slip_dot(a0, a1, lam) <= 0.0 or math.sqrt(slip_dot(a1, a1, lam)) < V_EPS
+
+
+@njit(cache=True)
+def ellipsoid_load_ratio(f0, f1, f2, N, mu, lam):
+    """EllipsoidLaw.load_ratio, the same arithmetic: (f_x^2 + f_y^2 + (m_z/lambda)^2) / (mu N)^2
+    (B^2, compared with 1 by Table 1); inf for a load with no capacity mu N <= 0, 0 without
+    load."""
+    cap = mu * N
+    if cap <= 0.0:
+        return math.inf if (f0 != 0.0 or f1 != 0.0 or f2 != 0.0) else 0.0
+    m = f2 / lam
+    return (f0 * f0 + f1 * f1 + m * m) / (cap * cap)
+
+
+# the result arrays record_row writes, in its ``rec`` tuple's order (softslip.results, plus
+# the simulator's diagnostics)
+RECORD_KEYS = ("t", "q", "v", "q_o", "v_o", "x_des", "F_c", "F_g", "tau", "delta_s", "N_des",
+               "state_c", "state_g", "B_c", "B_g", "a_cmd", "tip_acc", "s_c", "lam_c", "energy",
+               "p_tip")
+
+
+@njit(cache=True)
+def record_row(k, t, y, F_c, F_g, tau, s_c, lam_c, B_c, B_g, state_c, state_g, d, d_dot,
+               impulse_loss, x_des, N_des, a_cmd, qdd, J_t, Jt_dot_v, p_tip, rec):
+    """Write grid point k of a run with a finger into the result arrays ``rec``
+    (RECORD_KEYS' order): the state y = [q_r, q_r', q_o, q_o', energy integrals] with d, d'
+    appended to q, q'; the wrenches, torques, sliding twist s_c and delta_s (Eq. 23), the
+    load ratios, modes, the controller's x_des, N_des and commanded acceleration, the tip
+    acceleration J_t q_r'' + J_t' q_r' and position, and the kinetic energy removed so far by
+    plastic impulses."""
+    (r_t, r_q, r_v, r_qo, r_vo, r_xdes, r_Fc, r_Fg, r_tau, r_ds, r_Ndes, r_stc, r_stg, r_Bc,
+     r_Bg, r_a, r_tacc, r_sc, r_lamc, r_E, r_p) = rec
+    n = tau.shape[0]
+    r_t[k] = t
+    for i in range(n):
+        r_q[k, i] = y[i]
+        r_v[k, i] = y[n + i]
+        r_tau[k, i] = tau[i]
+    r_q[k, n] = d
+    r_v[k, n] = d_dot
+    for i in range(3):
+        r_qo[k, i] = y[2 * n + i]
+        r_vo[k, i] = y[2 * n + 3 + i]
+        r_sc[k, i] = s_c[i]
+        r_a[k, i] = a_cmd[i]
+        r_p[k, i] = p_tip[i]
+        acc = 0.0
+        for j in range(n):
+            acc += J_t[i, j] * qdd[j]
+        r_tacc[k, i] = acc + Jt_dot_v[i]
+    for i in range(4):
+        r_Fc[k, i] = F_c[i]
+        r_Fg[k, i] = F_g[i]
+        r_E[k, i] = y[2 * n + 6 + i]
+    r_E[k, 4] = impulse_loss
+    r_xdes[k, 0] = x_des[0]
+    r_xdes[k, 1] = x_des[1]
+    r_Ndes[k] = N_des
+    r_stc[k] = state_c
+    r_stg[k] = state_g
+    r_Bc[k] = B_c
+    r_Bg[k] = B_g
+    r_lamc[k] = lam_c
+    m = lam_c * s_c[2]
+    r_ds[k] = math.sqrt(s_c[0] * s_c[0] + s_c[1] * s_c[1] + m * m)
 
 
 @njit(cache=True)

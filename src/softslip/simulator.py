@@ -84,11 +84,15 @@ from .results import contract_records
 from .robot.finger import FingerTerms
 from .system import INCIPIENT, SLIPPAGE, STATIONARY, System
 
+# the compiled step loop's state vector (softslip._native_kernels.RUN_*; that module loads
+# only with the native Pinocchio pass)
+_RUN_PHI, _RUN_LOSS, _RUN_FPREV, _RUN_SIZE = 0, 1, 2, 6
+
 EVENT_TOL = 1e-12
-V_EPS = 1e-14
+V_EPS = _kernels.V_EPS  # [m/s] a sliding twist below it has stopped (_find_event)
 MAX_SUBSTEPS = 400
 MIN_SUBSTEP = 1.0 / 256.0
-RESOLVED_COS2 = 0.81
+RESOLVED_COS2 = _kernels.RESOLVED_COS2  # cos^2 of the largest turn of a resolved twist
 R_BOTTOM_OUT = 0.99  # contact radius / R beyond which the hemisphere is flattened
 LAW_RESOLVE_AH = 1.0  # law states: largest |a(t+h) - a(t)| h of an accepted step (_law_unresolved)
 LAW_DAMPING_H = 2.5  # law states: largest (sum of bristle dampers / mass) h (_law_step_limit)
@@ -264,6 +268,9 @@ class Simulator:
         self._check_lim: np.ndarray | None = None
         self._compiled_command = None
         self._fast_rk4 = None
+        self._run_kernel: dict | None = None
+        self._rec_tuple: tuple | None = None
+        self._edges = _EMPTY
         self._cmd_bufs: tuple | None = None
         self._kin_key: bytes | None = None
         self._kin_count = -1
@@ -397,31 +404,20 @@ class Simulator:
             B = max(B, sol.B_g)
         return B
 
-    def _stick_to_slip(self, t, y0, y1, h, stuck, modes, frozen, last, held):
+    def _stick_to_slip(self, t, y0, y1, h, stuck, modes, frozen, held, t1):
         """Locate a stationary contact's load ratio B crossing 1 inside (0, h].
 
-        Returns (tau, y(tau), projection loss) with B >= 1 at tau, or None (y1 is then valid;
-        when it ends the grid step its solution is cached for the next grid solve).
+        Returns (tau, y(tau), projection loss) with B >= 1 at tau, or None (y1 is then valid,
+        and the solution at its end, ``t1``, is kept for the Table-1 solve that starts the next
+        trial, at the next grid point or inside this grid step: :meth:`_keep_end_solve`).
+        ``t1``: t + h, or the next grid time k dt where the trial ends the grid step (the
+        solution is that grid point's, its command the path's there).
         """
         if STATIONARY not in modes:
             return None
-        sol1, m1, f1, out1 = self._eval(t + h, y1, tuple(stuck), frozen)
+        sol1, m1, f1, out1 = self._eval(t1, y1, tuple(stuck), frozen)
         if self._load_ratios(sol1, modes) < 1.0:
-            if last:
-                fb = (
-                    sol1.s_c.copy() if m1[0] == SLIPPAGE and self.n else None,
-                    sol1.s_g.copy() if m1[1] == SLIPPAGE else None,
-                )
-                if all(m != INCIPIENT for m in m1):
-                    if sol1.terms is not None:
-                        sol1.terms = _copy_terms(sol1.terms)
-                    self._cache = (
-                        t + h,
-                        y1.copy(),
-                        tuple(stuck),
-                        self._drive_version(),
-                        (sol1, m1, fb, out1),
-                    )
+            self._keep_end_solve(t1, y1, stuck, frozen, sol1, m1, out1)
             return None
 
         def g(tau):
@@ -435,6 +431,31 @@ class Simulator:
             return None  # already at the limit at the start: Table 1 handles it there
         tau, (y_hi, loss_hi) = _illinois(g, h, g0)
         return tau, y_hi, loss_hi
+
+    def _keep_end_solve(self, t1, y1, stuck, frozen, sol1, m1, out1) -> None:
+        """Keep the frozen solve at a grid step's end (t1, y1) as the next grid point's
+        Table-1 solve (_eval's cache).
+
+        Table 1 at y1 starts from the same hypotheses: the stuck flags are unchanged (no event
+        in the step), a sliding contact's twist is not zero (|s'| >= V_EPS, else it was an
+        event) and did not reverse (<s'(t), s'(t1)> > 0: its row is the one its own twist gives),
+        and every stationary contact has B < 1 (checked by the caller), so Table 1 stops at
+        its first solve, which is this one. Not kept for an incipient contact (it slides from
+        here: Table 1 changes its row) or where the ground's mu at y1 is not the frozen one.
+        """
+        if any(m == INCIPIENT for m in m1):
+            return
+        if frozen is not None and len(frozen) > 2 and frozen[2] != self.system.ground.mu_at(
+            float(y1[self._sl[2]][1])
+        ):
+            return
+        fb = (
+            sol1.s_c.copy() if m1[0] == SLIPPAGE and self.n else None,
+            sol1.s_g.copy() if m1[1] == SLIPPAGE else None,
+        )
+        if sol1.terms is not None:
+            sol1.terms = _copy_terms(sol1.terms)
+        self._cache = (t1, y1.copy(), tuple(stuck), self._drive_version(), (sol1, m1, fb, out1))
 
     def _deriv(self, t, y, stuck, frozen):
         """dy/dt at (t, y) under the frozen hypotheses (one solve of Eq. 26).
@@ -557,10 +578,20 @@ class Simulator:
         """_rk4 in one compiled call (System.paper_rk4): the four stages, or stages 2-4 when
         the step start's rates are reused (``k1``). None: a stage must take the Python path,
         which then computes the same stages and decides or stops."""
+        cmds = self._commands(t, h, k1 is None)
+        if cmds is None:
+            return None
+        return self.system.paper_rk4(
+            self._fast_rk4, y, k1, h, frozen, *cmds, k1 is None and self._terms_current(y)
+        )
+
+    def _commands(self, t, h, start: bool):
+        """The paper controller's command vectors at t (if ``start``), t + h/2 and t + h, or
+        None (then the controller must run in Python)."""
         command, finger = self._compiled_command, self.system.finger
         bufs = self._cmd_bufs
         for i, tau in ((0, t), (1, t + 0.5 * h)):  # the path at the stages' times
-            if i == 0 and k1 is not None:
+            if i == 0 and not start:
                 continue  # the first stage's rates are given
             cmd = command(tau, finger)
             if cmd is None:
@@ -571,10 +602,7 @@ class Simulator:
         cmd_end = command(t + h, finger)
         if cmd_end is None:
             return None
-        return self.system.paper_rk4(
-            self._fast_rk4, y, k1, h, frozen, bufs[0], bufs[1], cmd_end,
-            k1 is None and self._terms_current(y),
-        )
+        return bufs[0], bufs[1], cmd_end
 
     def _etd_rk4(self, t, y, h, stuck, frozen):
         """RK4 for the mechanical state, ETD-RK4 (Cox and Matthews 2002) for the law states.
@@ -843,6 +871,7 @@ class Simulator:
             if sl is not None:
                 rec[name] = np.zeros((N, sl.stop - sl.start))
         c = _Counters()
+        self._rec_tuple = tuple(rec[key] for key in _kernels.RECORD_KEYS) if n else None
         self._check_lim = self._check_limits()
         self._compiled_command = getattr(self.drive, "compiled_command", None)
         # the paper controller's RK4 trial steps and frozen solves, each one compiled call
@@ -851,6 +880,10 @@ class Simulator:
             self.system.paper_rk4_kernel() if self._compiled_command is not None else None
         )
         self._cmd_bufs = None
+        self._run_kernel = self._run_kernel_for(n_steps)
+        self._edges = np.array(
+            [e for r in sys.ground.regions for e in (r.y_min, r.y_max)], dtype=float
+        )
         self._cache = None
         self._terms_key = None
         self._kin_key = None
@@ -871,7 +904,8 @@ class Simulator:
         start = time.perf_counter()
         try:
             t = 0.0
-            for k in range(n_steps + 1):
+            k = 0
+            while k <= n_steps:
                 t = k * dt
                 sol, modes, fbars, out = self._eval(t, y, stuck)
                 # the finger reuses its terms object: keep t_k's (a cached solution's are a copy)
@@ -890,13 +924,24 @@ class Simulator:
                 if self.drive is not None:
                     self.drive.step_start(t, sol)
                 self._h_law = self._law_step_limit(sol)
-                y = self._grid_step(t, dt, y, stuck, modes, fbars, c)
+                if self._run_kernel is not None:
+                    # the steps without hybrid events from here, compiled (grid points up to
+                    # j - 1 recorded, grid point j's solution kept for _eval)
+                    j, y = self._compiled_run(k, n_steps, dt, y, stuck, modes, fbars, sol, rec, c)
+                    if j > k:
+                        k_done = min(j - 1, n_steps)
+                        if bar is not None:
+                            bar.update(min(j, n_steps) - k)
+                        k = j
+                        continue
+                y = self._grid_step(t, dt, y, stuck, modes, fbars, c, (k + 1) * dt)
                 # the drive's memory (Phi, a delayed F_c) takes the grid solution of t_k only now,
                 # so that the torque recorded at t_k is the one applied over [t_k, t_k+1]
                 if self.drive is not None:
                     self.drive.step_end(t, sol)
                 if bar is not None:
                     bar.update(1)
+                k += 1
         except (_Stop, BoundExceeded) as stop:
             status = str(stop)
         except np.linalg.LinAlgError as exc:
@@ -909,6 +954,7 @@ class Simulator:
         finally:
             if bar is not None:
                 bar.close()
+            self._run_kernel = self._rec_tuple = None  # the path tables and record views
         wall = time.perf_counter() - start
         m = k_done + 1
         arrays = {key: val[:m] for key, val in rec.items()}
@@ -947,8 +993,9 @@ class Simulator:
             y[sl] = z
 
     # ------------------------------------------------------------------ one grid step
-    def _grid_step(self, t, dt, y, stuck, modes, fbars, c: _Counters) -> np.ndarray:
+    def _grid_step(self, t, dt, y, stuck, modes, fbars, c: _Counters, t_next=None) -> np.ndarray:
         """Integrate [t_k, t_k + dt] from y; returns y(t_k+1). ``stuck`` is updated in place.
+        ``t_next``: the next grid time (k + 1) dt (default t + dt).
 
         Each trial is one RK4 step of length h under the frozen Table-1 hypotheses (Eq. 26 per
         stage). A trial whose sliding twist is under-resolved is halved (down to dt/256); an
@@ -959,6 +1006,7 @@ class Simulator:
         After each accepted advance Table 1 runs again at the new state.
         """
         t_loc, h_left, h_try = t, dt, dt
+        t_next = t + dt if t_next is None else t_next
         for _ in range(MAX_SUBSTEPS):
             if h_left <= EVENT_TOL:
                 return y
@@ -994,8 +1042,9 @@ class Simulator:
                     _, modes, fbars, _ = self._start_hypotheses(t_loc, y, stuck, c, count=False)
                     h_try = dt  # the stiff slip is gone: back to full steps
                     continue
+                t1 = t_next if h_left - h <= EVENT_TOL else t_loc + h
                 tau, y_new, loss = self._advance(
-                    t_loc, y, y1, h, stuck, modes, frozen, h_left - h <= EVENT_TOL, held, c
+                    t_loc, y, y1, h, stuck, modes, frozen, held, t1, c
                 )
             # every accepted advance: incipient contacts now slide; reversals stick
             for i in (0, 1):
@@ -1015,6 +1064,110 @@ class Simulator:
             f"stopped at t = {t:.6g} s: more than {MAX_SUBSTEPS} sub-steps "
             "or events in one step (chattering contact)"
         )
+
+    # ------------------------------------------------------------------ compiled steps
+    def _run_kernel_for(self, n_steps: int):
+        """What :meth:`_compiled_run` needs for this run, or None: the paper controller's
+        compiled stages (System.paper_rk4_kernel) with its own step start and end (which keeps
+        its output: the step end's rates start the next step), the ellipsoid's compiled load
+        ratio at both contacts, and no internal law states."""
+        from .control.controller import SlipController
+
+        drive, sys = self.drive, self.system
+        if self._fast_rk4 is None or not isinstance(drive, SlipController):
+            return None
+        kind = type(drive)
+        if (
+            kind.step_start is not SlipController.step_start
+            or kind.step_end is not SlipController.step_end
+            or kind.compiled_command is not SlipController.compiled_command
+            or not getattr(drive, "step_start_keeps_output", False)
+        ):
+            return None  # a subclass with its own memory: the Python loop calls it
+        if not all(getattr(c.law, "compiled_rows", False) for c in (sys.tip, sys.ground)):
+            return None
+        cmd = self._compiled_command(0.0, sys.finger)
+        if cmd is None:
+            return None
+        n = self.n
+        kept_buf = np.empty_like(sys.finger._buf)
+        return {
+            "cmds": tuple(cmd.copy() for _ in range(4)),
+            "paths": None,  # the path tables, made on first use (_path_tables)
+            "n_steps": n_steps,
+            "state": np.zeros(_RUN_SIZE),
+            "kept": (np.empty(n + 15), np.empty(_kernels.CTL_TAU0 + 5 * n), np.empty(3),
+                     np.empty(n), kept_buf),
+            "checks": (self._check_lim, self._effort, bool(self.stop_on_torque_limit)),
+            "rec": self._rec_tuple,
+        }
+
+    def _path_tables(self, dt: float):
+        """The path's rows [X, X', X''] at t_k (k = 0 ... n_steps), t_k + dt/2 and t_k + dt
+        (k < n_steps), with the same floats the stages' times take (t_k = k dt)."""
+        rk = self._run_kernel
+        if rk["paths"] is None:
+            t = np.arange(rk["n_steps"] + 1) * dt
+            path = self.drive.path
+            rk["paths"] = (
+                path.evaluate_many(t),
+                path.evaluate_many(t[:-1] + 0.5 * dt),
+                path.evaluate_many(t[:-1] + dt),
+            )
+        return rk["paths"]
+
+    def _compiled_run(self, k, n_steps, dt, y, stuck, modes, fbars, sol, rec, c: _Counters):
+        """Take the grid steps from t_k that have no hybrid event in one compiled call
+        (System.paper_run). Returns (j, y(t_j)): grid points up to j - 1 are recorded, and
+        grid point j's solution is kept for the step loop's next solve (_eval's cache);
+        j = k where the first step needs the general loop (:meth:`_grid_step`), and
+        j = n_steps + 1 where the run is done.
+
+        The same arithmetic as the step loop (compiled stages, slip tests, projection, the
+        step end's frozen solve kept as the next grid solve, the checks' screen, the record,
+        the controller's step start and end) for the steps the loop would take as one accepted
+        trial: frozen hypotheses with no incipient contact and not both contacts stationary,
+        no internal law states. Anything else hands the grid point back to the loop.
+        """
+        if INCIPIENT in modes or (modes[0] == STATIONARY and modes[1] == STATIONARY):
+            return k, y
+        if self._h_law < dt:
+            return k, y
+        sys, drive, rk = self.system, self.drive, self._run_kernel
+        t = k * dt
+        frozen = (modes, fbars, sys.ground.mu_at(y[self._sl[2]][1]))
+        k1 = self._reused_k1(t, y, frozen)
+        state = rk["state"]
+        state[_RUN_PHI] = drive.Phi
+        state[_RUN_LOSS] = c.impulse_loss
+        state[_RUN_FPREV : _RUN_FPREV + 4] = sol.F_c
+        held = (stuck[0] and modes[0] == STATIONARY, stuck[1] and modes[1] == STATIONARY)
+        y_run = y.copy()
+        j = sys.paper_run(
+            self._fast_rk4, k, n_steps, dt, y_run, k1, self._terms_current(y), frozen,
+            rk["cmds"], self._path_tables(dt), state, sol.s_c, sol.lam_c, held, self._edges,
+            rk["checks"], rk["kept"], rk["rec"],
+        )
+        if j is None:
+            return k, y
+        self._terms_key = None  # the finger's terms are those of some stage
+        drive.Phi = float(state[_RUN_PHI])
+        if j == k:
+            return k, y
+        drive.F_prev = state[_RUN_FPREV : _RUN_FPREV + 4].copy()
+        c.impulse_loss = float(state[_RUN_LOSS])
+        if j <= n_steps:  # grid point j's solution, for _eval
+            kx, kctl, kdd, ktau, kbuf = rk["kept"]
+            terms = sys.finger.terms_in(kbuf.copy(), float(kdd[0]), float(kdd[1]))
+            sol_j, ctl = sys._paper_solution(y_run, modes, frozen[2], kx, kctl, kdd, ktau, terms)
+            n, o = self.n, _kernels.CTL_TAU0
+            out_j = DriveOutput(
+                ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4),
+                ctl[_kernels.CTL_A : _kernels.CTL_A + 3], rk["paths"][0][j, 0:2].copy(),
+                float(ctl[_kernels.CTL_NDES]),
+            )
+            self._keep_end_solve(j * dt, y_run, stuck, frozen, sol_j, modes, out_j)
+        return j, y_run
 
     def _start_hypotheses(self, t, y, stuck, c: _Counters, count: bool = True):
         """Table 1 at a state inside a grid step; its rates start the next trial."""
@@ -1050,12 +1203,13 @@ class Simulator:
         c.impulse_loss += self._project(y, stuck)
         return True
 
-    def _advance(self, t, y, y1, h, stuck, modes, frozen, last, held, c: _Counters):
+    def _advance(self, t, y, y1, h, stuck, modes, frozen, held, t1, c: _Counters):
         """No reversal or band edge in the trial: accept it, unless a stationary contact's load
-        ratio B crosses 1 inside (stick to slip: advance to the located crossing instead)."""
+        ratio B crosses 1 inside (stick to slip: advance to the located crossing instead).
+        ``t1``: the trial's end time (:meth:`_stick_to_slip`)."""
         # contacts held stationary over the step keep exactly zero slip
         loss = self._project(y1, held)
-        crossing = self._stick_to_slip(t, y, y1, h, stuck, modes, frozen, last=last, held=held)
+        crossing = self._stick_to_slip(t, y, y1, h, stuck, modes, frozen, held, t1)
         if crossing is not None:
             c.n_slip_events += 1
             return crossing
@@ -1064,44 +1218,37 @@ class Simulator:
         return h, y1, loss
 
     def _record(self, rec, k, t, y, sol, out, impulse_loss) -> None:
-        """Write grid point k of the result contract (softslip.results)."""
+        """Write grid point k of the result contract (softslip.results); with a finger in one
+        compiled call (softslip._kernels.record_row, as the compiled step loop records)."""
         n = self.n
-        s_qr, s_vr, s_qo, s_vo, s_e = self._sl
-        rec["t"][k] = t
-        rec["q_o"][k] = y[s_qo]
-        rec["v_o"][k] = y[s_vo]
-        rec["F_g"][k] = sol.F_g
-        rec["B_g"][k] = sol.B_g
-        rec["state_g"][k] = int(sol.state_g)
-        if not self._hyb[1]:  # a law with internal state records its own observed state
+        if n:
+            terms = sol.terms
+            _kernels.record_row(
+                k, t, y, sol.F_c, sol.F_g, sol.tau, sol.s_c, sol.lam_c, sol.B_c, sol.B_g,
+                int(sol.state_c), int(sol.state_g), sol.d, sol.d_dot, impulse_loss,
+                out.x_des, out.N_des, out.a, sol.qdd, terms.J_t, terms.Jt_dot_v, terms.p_tip,
+                self._rec_tuple,
+            )
+            if not self._hyb[0]:  # a law with internal state records its own observed state
+                rec["state_c"][k] = int(
+                    self._laws[0].observed_state(sol.s_c, sol.lam_c, sol.state_c)
+                )
+        else:
+            s_qo, s_vo, s_e = self._sl[2:]
+            rec["t"][k] = t
+            rec["q_o"][k] = y[s_qo]
+            rec["v_o"][k] = y[s_vo]
+            rec["F_g"][k] = sol.F_g
+            rec["B_g"][k] = sol.B_g
+            rec["state_g"][k] = int(sol.state_g)
+            rec["energy"][k, :4] = y[s_e]
+            rec["energy"][k, 4] = impulse_loss
+            rec["state_c"][k] = int(ContactState.STATIONARY)
+        if not self._hyb[1]:
             rec["state_g"][k] = int(self._laws[1].observed_state(sol.s_g, sol.lam_g, sol.state_g))
-        rec["energy"][k, :4] = y[s_e]
-        rec["energy"][k, 4] = impulse_loss
         for name, sl in zip(("z_c", "z_g"), self._zsl):
             if sl is not None:
                 rec[name][k] = y[sl]
-        if n:
-            rec["q"][k, :n] = y[s_qr]
-            rec["q"][k, n] = sol.d
-            rec["v"][k, :n] = y[s_vr]
-            rec["v"][k, n] = sol.d_dot
-            rec["F_c"][k] = sol.F_c
-            rec["tau"][k] = sol.tau
-            s = sol.s_c
-            rec["s_c"][k] = s
-            rec["lam_c"][k] = sol.lam_c
-            rec["delta_s"][k] = math.sqrt(s[0] ** 2 + s[1] ** 2 + (sol.lam_c * s[2]) ** 2)
-            rec["state_c"][k] = int(sol.state_c)
-            if not self._hyb[0]:
-                rec["state_c"][k] = int(self._laws[0].observed_state(s, sol.lam_c, sol.state_c))
-            rec["B_c"][k] = sol.B_c
-            rec["x_des"][k] = out.x_des
-            rec["N_des"][k] = out.N_des
-            rec["a_cmd"][k] = out.a
-            rec["tip_acc"][k] = sol.terms.J_t @ sol.qdd[:n] + sol.terms.Jt_dot_v
-            rec["p_tip"][k] = sol.terms.p_tip
-        else:
-            rec["state_c"][k] = int(ContactState.STATIONARY)
 
     def _under_resolved(self, modes, s0, s1) -> list[int]:
         """Sliding contacts whose twist the trial step did not resolve.
@@ -1116,14 +1263,7 @@ class Simulator:
         for i in (0, 1):
             if modes[i] != SLIPPAGE or s0[i] is None or not self._hyb[i]:
                 continue
-            lam = s0[2 + i]
-            a0, a1 = s0[i], s1[i]
-            n0 = self._dot(a0, a0, lam)
-            n1 = self._dot(a1, a1, lam)
-            dot = self._dot(a0, a1, lam)
-            a1c = a1 if dot >= 0.0 else -a1
-            da = a1c - a0
-            if dot * dot < RESOLVED_COS2 * n0 * n1 or self._dot(da, da, lam) > n0:
+            if _kernels.slip_unresolved(s0[i], s1[i], s0[2 + i]):
                 bad.append(i)
         return bad
 
@@ -1198,10 +1338,7 @@ class Simulator:
         for i in (0, 1):
             if modes[i] != SLIPPAGE or s0[i] is None or not self._hyb[i]:
                 continue
-            a0, a1 = s0[i], s1[i]
-            lam = s0[2 + i]
-            g1 = self._dot(a0, a1, lam)
-            if g1 <= 0.0 or math.sqrt(self._dot(a1, a1, lam)) < V_EPS:
+            if _kernels.slip_stops(s0[i], s1[i], s0[2 + i]):
                 cands.append(i)
         if not cands:
             return None

@@ -523,7 +523,7 @@ class System:
         kern, handle, sc, vec, (k1_buf, _, _, _, _, _, dd, ctl) = prepared
         if not self._frozen_compiled(y, k1_buf, frozen):
             return None
-        finger, n = self.finger, self.n
+        finger = self.finger
         mu_c, mu_g, lam_g = self.tip.mu, frozen[2], self._lam_g
         if current:
             dd[0], dd[1] = finger._terms.d, finger._terms.d_dot
@@ -536,10 +536,44 @@ class System:
         if code:
             return None
         self.n_solves += 1
-        x, ctl = self._x.copy(), ctl.copy()
+        return self._paper_solution(y, modes, frozen[2], self._x, ctl, dd, self._tau, finger._terms)
+
+    def paper_run(self, prepared, k0, n_steps, dt, y, k1, current, frozen, cmds, paths, state,
+                  s_c0, lam_c0, held, edges, checks, kept, rec):
+        """Grid steps without hybrid events under the paper controller from grid point k0, in
+        one compiled call (softslip._native_kernels.paper_run, which documents the arguments),
+        or None where the compiled stages do not apply to these hypotheses. Returns j, the
+        first grid point left to the caller; y then holds y(t_j). Counts the passes and
+        solves (Finger.n_compute, n_solves)."""
+        kern, handle, sc, vec, work = prepared
+        if not self._frozen_compiled(y, work[1], frozen):
+            return None
+        finger = self.finger
+        dd = work[6]
+        if current:
+            dd[0], dd[1] = finger._terms.d, finger._terms.d_dot
+        j, passes, solved = kern.paper_run(
+            k0, n_steps, dt, y, work[0] if k1 is None else k1, k1 is None, current,
+            (handle, finger._buf, *sc),
+            (self._hyp, self._rows, self._A, self._b, self._x, self._work, self._tau),
+            (vec, self.tip.mu, frozen[2], self._lam_g, self.slip_kinematics == "consistent",
+             self.plane_z),
+            work, cmds, paths, state, s_c0, lam_c0, bool(held[0]), bool(held[1]), self.obj._M3,
+            edges, checks, kept, rec,
+        )
+        self._passed(passes, dd)
+        self.n_solves += solved
+        self._hyp_of = None  # the kernel moved the sliding contacts' references
+        return j
+
+    def _paper_solution(self, y, modes, mu_g, x, ctl, dd, tau, terms) -> tuple[Solution, np.ndarray]:
+        """(Solution, copy of ctl) of a compiled frozen solve at y: its x, the controller's ctl
+        vector, dd = [d, d', lambda_c], the torque tau = tau0 + K F_c as the stage computed it,
+        the ground's mu_g and the finger terms of y. Arrays are copies (s_g: a view of y)."""
+        n = self.n
+        mu_c, lam_g = self.tip.mu, self._lam_g
+        x, ctl = x.copy(), ctl.copy()
         d, d_dot, lam_c = float(dd[0]), float(dd[1]), float(dd[2])
-        o = _kernels.CTL_TAU0
-        tau0, K = ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4)
         q_o, v_o = y[2 * n : 2 * n + 3], y[2 * n + 3 : 2 * n + 6]
         Fc, Fg = x[n + 7 : n + 11], x[n + 11 : n + 15]
         sol = Solution(
@@ -548,7 +582,7 @@ class System:
             qodd=x[n + 4 : n + 7],
             F_c=Fc,
             F_g=Fg,
-            tau=tau0 + K @ Fc,
+            tau=tau.copy(),
             s_c=ctl[_kernels.CTL_S : _kernels.CTL_S + 3],
             s_g=v_o,
             lam_c=lam_c,
@@ -561,7 +595,7 @@ class System:
             state_g=modes[1],
             d=d,
             d_dot=d_dot,
-            terms=finger._terms,
+            terms=terms,
         )
         return sol, ctl
 
@@ -711,7 +745,8 @@ class System:
             modes, fbars = tuple(modes), tuple(fbars)
         qdd, qsdd, qodd, Fc, Fg = split(x)
         if has_tip:
-            tau = tau0 + K @ Fc
+            tau = np.empty(self.n)
+            _kernels.torque(tau0, K, Fc, tau)  # tau0 + K F_c, as the compiled stages sum it
             B_c = self.tip.law.load_ratio(Fc[:3], Fc[3], mu_c, lam_c)
         else:
             tau = np.zeros(0)

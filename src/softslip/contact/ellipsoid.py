@@ -21,7 +21,9 @@ class EllipsoidLaw(FrictionLaw):
 
     ``compiled_rows``: the step loop computes this law's Table-1 rows with the compiled
     softslip._kernels.ellipsoid_row (the same arithmetic as :meth:`slippage`,
-    :meth:`stationary`, :meth:`incipient`). A subclass that changes a row sets it False.
+    :meth:`stationary`, :meth:`incipient`) and its load ratio with
+    softslip._kernels.ellipsoid_load_ratio (:meth:`load_ratio`'s). A subclass that changes a
+    row or the load ratio sets it False.
     """
 
     compiled_rows = True
@@ -48,7 +50,10 @@ class EllipsoidLaw(FrictionLaw):
         cap = mu * N
         if cap <= 0.0:
             return math.inf if (f[0] or f[1] or f[2]) else 0.0
-        return (f[0] ** 2 + f[1] ** 2 + (f[2] / lam) ** 2) / (cap * cap)
+        # products, not ** 2: correctly rounded, and the compiled step loop's arithmetic
+        # (softslip._kernels.ellipsoid_load_ratio)
+        m = f[2] / lam
+        return (f[0] * f[0] + f[1] * f[1] + m * m) / (cap * cap)
 
     def wrench(self, s_dot: np.ndarray, N: float, mu: float, lam: float) -> np.ndarray:
         return -N * self.slippage(s_dot, mu, lam).beta_22

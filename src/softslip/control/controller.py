@@ -164,7 +164,8 @@ class SlipController(Drive):
     def delta_s(slip) -> float:
         """Eq. 23: delta_s = sqrt(x_s'^2 + y_s'^2 + lambda_c^2 theta_s'^2) [m/s]."""
         s, lam = slip
-        return math.sqrt(s[0] ** 2 + s[1] ** 2 + (lam * s[2]) ** 2)
+        m = lam * s[2]  # products, not ** 2: the compiled step loop's arithmetic (record_row)
+        return math.sqrt(s[0] * s[0] + s[1] * s[1] + m * m)
 
     def output(self, t, q_r, v_r, q_o, v_o, terms, plane_z, slip) -> DriveOutput:
         g = self.gains

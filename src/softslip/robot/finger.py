@@ -96,13 +96,28 @@ class Finger:
         self.n_compute = 0  # calls of compute() so far (softslip.simulator reuses by this count)
         # the reused terms are views of one buffer, in this order, which the compiled
         # softslip._kernels.finger_rows fills in one call
-        sizes = ((n + 1) * (n + 1), n + 1, 4 * (n + 1), 4, 3 * n, 3, 3, 3)
-        self._buf = np.zeros(sum(sizes))
+        self._buf = np.zeros(self._buf_size())
+        self._terms = self.terms_in(self._buf)
+        self._terms.J[3, n] = -1.0
+        self._native = None  # the native Pinocchio pass (softslip.robot.native), on first use
+        self._native_tried = False
+
+    def _buf_sizes(self) -> tuple[int, ...]:
+        n = self.n
+        return ((n + 1) * (n + 1), n + 1, 4 * (n + 1), 4, 3 * n, 3, 3, 3)
+
+    def _buf_size(self) -> int:
+        return sum(self._buf_sizes())
+
+    def terms_in(self, buf: np.ndarray, d: float = 0.0, d_dot: float = 0.0) -> FingerTerms:
+        """FingerTerms whose arrays are views of ``buf``, laid out as :meth:`compute` fills its
+        buffer (softslip._kernels.terms_views): M, h, J, J' q', J_t, J_t' q_r', p_tip, omega."""
+        n = self.n
         views, o = [], 0
-        for size in sizes:
-            views.append(self._buf[o : o + size])
+        for size in self._buf_sizes():
+            views.append(buf[o : o + size])
             o += size
-        self._terms = FingerTerms(
+        return FingerTerms(
             M=views[0].reshape(n + 1, n + 1),
             h=views[1],
             J=views[2].reshape(4, n + 1),
@@ -111,10 +126,9 @@ class Finger:
             Jt_dot_v=views[5],
             p_tip=views[6],
             omega=views[7],
+            d=d,
+            d_dot=d_dot,
         )
-        self._terms.J[3, n] = -1.0
-        self._native = None  # the native Pinocchio pass (softslip.robot.native), on first use
-        self._native_tried = False
 
     # The Pinocchio data is rebuilt on unpickling, so a Finger can be sent to worker processes.
     def __getstate__(self) -> dict:
