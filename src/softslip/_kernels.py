@@ -822,6 +822,32 @@ def record_row(k, t, y, F_c, F_g, tau, s_c, lam_c, B_c, B_g, state_c, state_g, d
 
 
 @njit(cache=True)
+def ellipse_path(t, par, out):
+    """Eq. 27 at t [s] (EllipsePath._values, the same operations): ``out[0:6]`` = [x, y, x',
+    y', x'', y''] for ``par`` = [A, B, a0, a1, a2, a3] with x = A sqrt(1 - (y/B)^2),
+    y = a0 + a1 t + a2 t^2 + a3 t^3; NaN where Eq. 27 is undefined (|y| >= |B|)."""
+    A, B, a0, a1, a2, a3 = par[0], par[1], par[2], par[3], par[4], par[5]
+    y = a0 + t * (a1 + t * (a2 + t * a3))
+    yd = a1 + t * (2 * a2 + 3 * a3 * t)
+    ydd = 2 * a2 + 6 * a3 * t
+    B2 = B * B
+    u = 1.0 - y * y / B2
+    if u <= 0.0:
+        for i in range(6):
+            out[i] = math.nan
+        return
+    su = math.sqrt(u)
+    ud = -2.0 * y * yd / B2
+    udd = -2.0 * (yd * yd + y * ydd) / B2
+    out[0] = A * su
+    out[1] = y
+    out[2] = A * ud / (2.0 * su)
+    out[3] = yd
+    out[4] = A * (udd / (2.0 * su) - ud * ud / (4.0 * u * su))
+    out[5] = ydd
+
+
+@njit(cache=True)
 def rk4_point(y, k, c, out):
     """out = y + c k: an RK4 stage's state (the same IEEE operations as numpy's y + c * k)."""
     for i in range(y.shape[0]):

@@ -86,7 +86,7 @@ from .system import INCIPIENT, SLIPPAGE, STATIONARY, System
 
 # the compiled step loop's state vector (softslip._native_kernels.RUN_*; that module loads
 # only with the native Pinocchio pass)
-_RUN_PHI, _RUN_LOSS, _RUN_FPREV, _RUN_SIZE = 0, 1, 2, 6
+_RUN_PHI, _RUN_LOSS, _RUN_FPREV, _RUN_SUBSTEPS, _RUN_SIZE = 0, 1, 2, 6, 7
 
 EVENT_TOL = 1e-12
 V_EPS = _kernels.V_EPS  # [m/s] a sliding twist below it has stopped (_find_event)
@@ -1091,13 +1091,16 @@ class Simulator:
             return None
         n = self.n
         kept_buf = np.empty_like(sys.finger._buf)
+        par = drive.path.compiled_parameters()
         return {
             "cmds": tuple(cmd.copy() for _ in range(4)),
-            "paths": None,  # the path tables, made on first use (_path_tables)
+            "path_par": _EMPTY if par is None else np.ascontiguousarray(par, dtype=float),
+            # without a compiled path: its tables, made on first use (_path_tables)
+            "paths": None if par is None else (np.zeros((0, 6)),) * 3,
             "n_steps": n_steps,
             "state": np.zeros(_RUN_SIZE),
             "kept": (np.empty(n + 15), np.empty(_kernels.CTL_TAU0 + 5 * n), np.empty(3),
-                     np.empty(n), kept_buf),
+                     np.empty(n), kept_buf, np.empty(2)),
             "checks": (self._check_lim, self._effort, bool(self.stop_on_torque_limit)),
             "rec": self._rec_tuple,
         }
@@ -1141,11 +1144,13 @@ class Simulator:
         state[_RUN_PHI] = drive.Phi
         state[_RUN_LOSS] = c.impulse_loss
         state[_RUN_FPREV : _RUN_FPREV + 4] = sol.F_c
+        state[_RUN_SUBSTEPS] = 0.0
         held = (stuck[0] and modes[0] == STATIONARY, stuck[1] and modes[1] == STATIONARY)
         y_run = y.copy()
         j = sys.paper_run(
             self._fast_rk4, k, n_steps, dt, y_run, k1, self._terms_current(y), frozen,
-            rk["cmds"], self._path_tables(dt), state, sol.s_c, sol.lam_c, held, self._edges,
+            rk["cmds"], rk["path_par"], self._path_tables(dt), state, sol.s_c, sol.lam_c, held,
+            self._edges,
             rk["checks"], rk["kept"], rk["rec"],
         )
         if j is None:
@@ -1156,14 +1161,15 @@ class Simulator:
             return k, y
         drive.F_prev = state[_RUN_FPREV : _RUN_FPREV + 4].copy()
         c.impulse_loss = float(state[_RUN_LOSS])
+        c.n_substeps += int(state[_RUN_SUBSTEPS])
         if j <= n_steps:  # grid point j's solution, for _eval
-            kx, kctl, kdd, ktau, kbuf = rk["kept"]
+            kx, kctl, kdd, ktau, kbuf, kxd = rk["kept"]
             terms = sys.finger.terms_in(kbuf.copy(), float(kdd[0]), float(kdd[1]))
             sol_j, ctl = sys._paper_solution(y_run, modes, frozen[2], kx, kctl, kdd, ktau, terms)
             n, o = self.n, _kernels.CTL_TAU0
             out_j = DriveOutput(
                 ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4),
-                ctl[_kernels.CTL_A : _kernels.CTL_A + 3], rk["paths"][0][j, 0:2].copy(),
+                ctl[_kernels.CTL_A : _kernels.CTL_A + 3], kxd.copy(),
                 float(ctl[_kernels.CTL_NDES]),
             )
             self._keep_end_solve(j * dt, y_run, stuck, frozen, sol_j, modes, out_j)

@@ -538,8 +538,8 @@ class System:
         self.n_solves += 1
         return self._paper_solution(y, modes, frozen[2], self._x, ctl, dd, self._tau, finger._terms)
 
-    def paper_run(self, prepared, k0, n_steps, dt, y, k1, current, frozen, cmds, paths, state,
-                  s_c0, lam_c0, held, edges, checks, kept, rec):
+    def paper_run(self, prepared, k0, n_steps, dt, y, k1, current, frozen, cmds, path_par,
+                  paths, state, s_c0, lam_c0, held, edges, checks, kept, rec):
         """Grid steps without hybrid events under the paper controller from grid point k0, in
         one compiled call (softslip._native_kernels.paper_run, which documents the arguments),
         or None where the compiled stages do not apply to these hypotheses. Returns j, the
@@ -558,8 +558,8 @@ class System:
             (self._hyp, self._rows, self._A, self._b, self._x, self._work, self._tau),
             (vec, self.tip.mu, frozen[2], self._lam_g, self.slip_kinematics == "consistent",
              self.plane_z),
-            work, cmds, paths, state, s_c0, lam_c0, bool(held[0]), bool(held[1]), self.obj._M3,
-            edges, checks, kept, rec,
+            work, cmds, path_par, paths, state, s_c0, lam_c0, bool(held[0]), bool(held[1]),
+            self.obj._M3, edges, checks, kept, rec,
         )
         self._passed(passes, dd)
         self.n_solves += solved

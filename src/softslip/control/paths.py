@@ -49,6 +49,13 @@ class Path(ABC):
             self.evaluate_into(float(t), out[i])
         return out
 
+    def compiled_parameters(self) -> np.ndarray | None:
+        """The parameters of a compiled form of this path, or None (the default): EllipsePath
+        gives [A, B, a0, a1, a2, a3] for softslip._kernels.ellipse_path, which the compiled
+        step loop then evaluates at any time (else it reads :meth:`evaluate_many`'s tables at
+        the grid's stage times and leaves halved steps to the Python loop)."""
+        return None
+
     def sample(self, t_end: float, n: int = 2001) -> np.ndarray:
         """(n, 2) points of the path on [0, t_end]."""
         return np.array([self.evaluate(float(t))[0] for t in np.linspace(0.0, t_end, n)])
@@ -80,25 +87,8 @@ class EllipsePath(Path):
             return
         out[0], out[1], out[2], out[3], out[4], out[5] = v
 
-    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
-        # _values on arrays: the same IEEE operations element by element (NaN where undefined)
-        t = np.asarray(ts, dtype=float)
-        a0, a1, a2, a3 = self.a
-        y = a0 + t * (a1 + t * (a2 + t * a3))
-        yd = a1 + t * (2 * a2 + 3 * a3 * t)
-        ydd = 2 * a2 + 6 * a3 * t
-        B2 = self.B * self.B
-        u = 1.0 - y * y / B2
-        ok = u > 0.0
-        su = np.sqrt(np.where(ok, u, 1.0))
-        ud = -2.0 * y * yd / B2
-        udd = -2.0 * (yd * yd + y * ydd) / B2
-        x = self.A * su
-        xd = self.A * ud / (2.0 * su)
-        xdd = self.A * (udd / (2.0 * su) - ud * ud / (4.0 * u * su))
-        out = np.stack([x, y, xd, yd, xdd, ydd], axis=1)
-        out[~ok] = math.nan
-        return out
+    def compiled_parameters(self) -> np.ndarray:
+        return np.array([self.A, self.B, *self.a], dtype=float)
 
     def _values(self, t: float):
         """(x, y, x', y', x'', y'') of Eq. 27 at t [s], or None where it is undefined."""
