@@ -289,3 +289,72 @@ def _start_state(sim, setup):
     y[:n] = setup.x0.q_r
     y[2 * n : 2 * n + 3] = setup.x0.q_o
     return y
+
+
+def test_compiled_load_ratio_is_the_ellipsoids_own_bit_for_bit() -> None:
+    """softslip._kernels.ellipsoid_load_ratio, the compiled step loop's B, equals
+    EllipsoidLaw.load_ratio exactly (the Table-1 decision B < 1 is taken on the same float),
+    including a load without capacity (mu N <= 0) and no load at all; and B is the closed form
+    (f_x^2 + f_y^2 + (m_z/lambda)^2) / (mu N)^2 (B = 1 on the ellipsoid's surface)."""
+    law = EllipsoidLaw()
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        f = rng.standard_normal(3) * 10.0 ** rng.uniform(-3, 2, 3)
+        N, mu, lam = rng.uniform(-0.5, 5.0), rng.uniform(0.05, 1.0), rng.uniform(1e-3, 0.05)
+        assert K.ellipsoid_load_ratio(f[0], f[1], f[2], N, mu, lam) == law.load_ratio(f, N, mu, lam)
+    assert K.ellipsoid_load_ratio(0.0, 0.0, 0.0, -1.0, 0.5, 0.01) == 0.0
+    assert K.ellipsoid_load_ratio(0.1, 0.0, 0.0, 0.0, 0.5, 0.01) == math.inf
+    # on the surface: f = mu N (cos a, sin a cos b, lambda sin a sin b)
+    mu, N, lam = 0.4, 2.5, 0.012
+    for a, b in rng.uniform(0, 2 * math.pi, (50, 2)):
+        f = mu * N * np.array([math.cos(a), math.sin(a) * math.cos(b), lam * math.sin(a) * math.sin(b)])
+        assert K.ellipsoid_load_ratio(f[0], f[1], f[2], N, mu, lam) == pytest.approx(1.0, rel=1e-14)
+
+
+def test_slip_tests_resolve_small_turns_and_flag_reversals() -> None:
+    """The step loop's slip tests (shared by the Python and the compiled loop): a twist that
+    turns by 20 degrees is resolved, by 30 degrees not (the limit is acos(0.9) ~ 25.8 deg, in
+    the lambda metric); one that grows to more than twice its size is not resolved; a twist
+    that reverses (<s0, s1>_lambda <= 0) or stops below V_EPS may stop inside the step."""
+    lam = 0.02
+    a0 = np.array([0.03, 0.0, 0.0])
+    for deg, unresolved in ((20.0, False), (30.0, True)):
+        r = math.radians(deg)
+        a1 = np.array([0.03 * math.cos(r), 0.0, 0.03 * math.sin(r) / lam])  # same size in the metric
+        assert K.slip_unresolved(a0, a1, lam) is unresolved, deg
+        assert not K.slip_stops(a0, a1, lam)
+    assert K.slip_unresolved(a0, 2.5 * a0, lam)  # |a1 - a0| = 1.5 |a0| > |a0|
+    assert not K.slip_unresolved(a0, 1.5 * a0, lam)
+    assert K.slip_stops(a0, -0.5 * a0, lam)
+    assert K.slip_stops(a0, np.array([0.0, 0.03, 0.0]), lam)  # a quarter turn: <s0, s1> = 0
+    assert K.slip_stops(a0, np.array([1e-15, 0.0, 0.0]), lam)  # below V_EPS
+    assert K.slip_dot(a0, np.array([0.0, 0.0, 2.0]), lam) == 0.0
+    assert K.slip_dot(np.array([0.0, 0.0, 1.5]), np.array([0.0, 0.0, 2.0]), lam) == lam * lam * 3.0
+
+
+def test_compiled_ellipse_is_the_paths_own_eq_27_bit_for_bit() -> None:
+    """softslip._kernels.ellipse_path (the compiled step loop's path) gives EllipsePath's own
+    floats at every time, including sub-step times off the grid, and NaN where Eq. 27 is
+    undefined (|y| >= |B|; a path whose cubic leaves the ellipse)."""
+    from softslip.control import EllipsePath
+
+    for path in (EllipsePath(), EllipsePath(a=(-0.0813, 0.0, 0.1219, 0.5))):
+        par = path.compiled_parameters()
+        out, ref = np.empty(6), np.empty(6)
+        ts = np.concatenate([np.arange(3001) * 1e-3, np.random.default_rng(1).uniform(0, 3, 500)])
+        n_nan = 0
+        for t in ts:
+            K.ellipse_path(float(t), par, out)
+            path.evaluate_into(float(t), ref)
+            np.testing.assert_array_equal(out, ref)
+            n_nan += bool(np.isnan(out[0]))
+        assert (n_nan > 0) is (path.a[3] == 0.5)  # the second path leaves the ellipse
+
+
+def test_torque_kernel_is_tau0_plus_K_F() -> None:
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 4):
+        tau0, K_, F = rng.standard_normal(n), rng.standard_normal((n, 4)), rng.standard_normal(4)
+        tau = np.empty(n)
+        K.torque(tau0, K_, F, tau)
+        np.testing.assert_allclose(tau, tau0 + K_ @ F, rtol=0, atol=8 * 2.2e-16 * np.abs(K_).max())

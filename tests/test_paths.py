@@ -123,3 +123,15 @@ def test_at_the_ellipses_vertex_the_path_is_undefined_not_an_error():
         assert np.all(np.isnan(out))
         with pytest.raises(ParameterError, match="undefined at t = 0"):
             path.check(1.0)
+
+
+@pytest.mark.parametrize("path", [EllipsePath(), LinePath((0.0, 0.0), (0.1, 0.05), 1.5),
+                                  CirclePath((0.0, 0.02), 0.04, -math.pi / 2, math.pi / 2, 2.0)])
+def test_evaluate_many_is_evaluate_row_by_row(path):
+    """Path.evaluate_many (the compiled step loop's path tables) gives evaluate's floats."""
+    ts = np.arange(101) * 0.013
+    rows = path.evaluate_many(ts)
+    assert rows.shape == (101, 6)
+    for t, row in zip(ts, rows):
+        x, xd, xdd = path.evaluate(float(t))
+        np.testing.assert_array_equal(row, np.concatenate([x, xd, xdd]))

@@ -25,10 +25,10 @@ def lambda_c_ratio(k: float) -> float:
     ``(3/4) Gamma(3/k)^2 / (Gamma(2/k) Gamma(4/k))``: 0.620 for k = 3 (Table 2), 3 pi / 16 for the
     Hertzian k = 2, and 2/3 (uniform pressure) as k grows without bound.
     """
-    from scipy.special import gamma as _gamma  # imported where used (start-up time)
-
+    # math.gamma, not scipy.special's (whose import is about 0.4 s of a run's start-up); the
+    # two differ by about an ulp
     k = _positive("pressure-profile exponent k", k)
-    return 0.75 * _gamma(3.0 / k) ** 2 / (_gamma(2.0 / k) * _gamma(4.0 / k))
+    return 0.75 * math.gamma(3.0 / k) ** 2 / (math.gamma(2.0 / k) * math.gamma(4.0 / k))
 
 
 def lambda_c(k: float, r: float) -> float:

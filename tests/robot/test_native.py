@@ -251,3 +251,89 @@ def test_finger_without_native_pass_still_computes():
     finger._native_tried, finger._native = True, None
     t = finger.compute(np.zeros(finger.n), np.zeros(finger.n))
     assert np.all(np.isfinite(t.M)) and np.all(np.diag(t.M)[: finger.n] > 0.0)
+
+
+class _PythonLoop(Simulator):
+    """The step loop without the compiled run of event-free steps (Simulator._compiled_run)."""
+
+    def _run_kernel_for(self, n_steps):
+        return None
+
+
+def _kernel_steps(monkeypatch):
+    """Count the grid steps the compiled run takes (System.paper_run's j - k0)."""
+    from softslip.system import System
+
+    taken = {"steps": 0, "calls": 0}
+    run = System.paper_run
+
+    def counted(self, prepared, k0, *a, **k):
+        j = run(self, prepared, k0, *a, **k)
+        taken["calls"] += 1
+        taken["steps"] += max(0, (j or k0) - k0)
+        return j
+
+    monkeypatch.setattr(System, "paper_run", counted)
+    return taken
+
+
+@needs_native
+@pytest.mark.parametrize(
+    "name, t_end", [("paper-s1", 2.0), ("paper-s2-mu0.3", 2.0), ("finger-edu", 1.0)]
+)
+def test_compiled_run_equals_the_python_step_loop(name, t_end, monkeypatch):
+    """The compiled run of event-free grid steps (softslip._native_kernels.paper_run) and the
+    Python step loop give every recorded array and counter bit for bit: paper-s1 has halved
+    trials inside grid steps (0.27-0.30 s) and a stick event after them, which the compiled run
+    hands back whole; paper-s2-mu0.3 crosses friction-band edges; finger-edu's path has no
+    compiled form (tables at the grid's stage times). Most steps are the compiled run's."""
+    setup = build(load_scenario(name).with_overrides({"sim.t_end": t_end}))
+    taken = _kernel_steps(monkeypatch)
+    fast = Simulator(setup.system, setup.controller).run(setup.x0, setup.dt, setup.t_end)
+    slow = _PythonLoop(setup.system, setup.controller).run(setup.x0, setup.dt, setup.t_end)
+    assert fast.ok and slow.ok, (fast.status, slow.status)
+    assert fast.arrays.keys() == slow.arrays.keys()
+    for key in fast.arrays:
+        np.testing.assert_array_equal(fast.arrays[key], slow.arrays[key], err_msg=key)
+    assert fast.extra_counts() == slow.extra_counts()
+    assert fast.extra["events"] == slow.extra["events"]
+    assert taken["steps"] >= 0.8 * fast.n_steps, (taken, fast.n_steps)
+
+
+@needs_native
+def test_a_stop_inside_the_compiled_run_is_named_as_the_python_loop_names_it(monkeypatch):
+    """A sanity bound that a grid point inside the compiled run breaks (the joint torque bound,
+    set below paper-s1's torques after 0.5 s): the compiled run hands that grid point back
+    unrecorded, and the Python checks stop the run there with the same status and records."""
+    from softslip.guards import Bounds
+
+    setup = build(load_scenario("paper-s1"))
+    ref = Simulator(setup.system, setup.controller).run(setup.x0, setup.dt, setup.t_end)
+    late = ref.arrays["t"] > 0.5
+    tau_max = 0.9 * float(np.abs(ref.arrays["tau"][late]).max())
+    assert tau_max > float(np.abs(ref.arrays["tau"][~late]).max())  # the stop comes late
+    runs = []
+    for cls in (Simulator, _PythonLoop):
+        sim = cls(setup.system, setup.controller)
+        sim.bounds = Bounds(torque_max=tau_max)
+        runs.append(sim.run(setup.x0, setup.dt, setup.t_end))
+    fast, slow = runs
+    assert not fast.ok and "torque" in fast.status, fast.status
+    assert fast.status == slow.status
+    assert 0.5 < fast.arrays["t"][-1] < setup.t_end
+    for key in fast.arrays:
+        np.testing.assert_array_equal(fast.arrays[key], slow.arrays[key], err_msg=key)
+
+
+@needs_native
+def test_terms_in_gives_compute_s_layout():
+    """Finger.terms_in(buf) views a copy of the finger's buffer with compute's layout: the
+    same terms as the finger's own (the compiled run keeps a grid point's terms this way)."""
+    setup = build(load_scenario("paper-s1"))
+    finger = setup.system.finger
+    rng = np.random.default_rng(5)
+    t = finger.compute(setup.x0.q_r + 0.01 * rng.standard_normal(3), rng.standard_normal(3),
+                       plane_z=setup.system.plane_z)
+    kept = finger.terms_in(finger._buf.copy(), t.d, t.d_dot)
+    for key, val in vars(t).items():
+        np.testing.assert_array_equal(np.asarray(getattr(kept, key)), np.asarray(val), err_msg=key)

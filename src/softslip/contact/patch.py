@@ -66,13 +66,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import ellipe, ellipkm1, roots_jacobi, roots_legendre
 
 from .. import _lazy
 from ..errors import ParameterError
 from ..limit_surface import lambda_c_ratio, lambda_g
 from .base import FrictionLaw, Table1Row
 
+# scipy.special is imported where used: it costs about 0.35 s of a process's start-up, and
+# only the patch law (not the default ellipsoid) needs it
 _ZERO3 = np.zeros(3)
 # the kernels' layout of a shape (softslip._law_kernels PRM_*, WARM_SIZE; a test checks them)
 _PRM_KIND, _PRM_FAR2, _PRM_NF, _PRM_NR, _PRM_AREA, _PRM_R, _PRM_C, _PRM_K, _PRM_A = range(9)
@@ -86,6 +87,8 @@ def _f64(a) -> np.ndarray:
 
 def _gauss01(n: int, alpha: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights on [0, 1] for int_0^1 v^alpha f(v) dv (Gauss-Jacobi; alpha = 0: Legendre)."""
+    from scipy.special import roots_jacobi, roots_legendre
+
     if alpha == 0.0:
         x, w = roots_legendre(n)
         return 0.5 * (x + 1.0), 0.5 * w
@@ -158,6 +161,8 @@ class _Rectangle(_Shape):
         self.area = 4.0 * self.p * self.q
         p, q = self.p, self.q
         self.corners = ((p, -q), (p, q), (-p, q), (-p, -q))  # counter-clockwise
+        from scipy.special import roots_legendre
+
         x, w = roots_legendre(n_far)
         X, Y = np.meshgrid(p * x, q * x, indexing="ij")
         self.xf, self.yf = X.ravel(), Y.ravel()
@@ -266,6 +271,8 @@ class _Disc(_Shape):
             wts = self.wC * C * self._q(self.uC)
         s = rho + c
         m = np.minimum(4.0 * rho * c / (s * s), 1.0)
+        from scipy.special import ellipe, ellipkm1
+
         Em = ellipe(m)
         Irho = float(wts @ (rho * 4.0 * s * Em)) * self.r  # int p |x - P| dA (radius-1 disc) x r
         if c < 1e-12:
