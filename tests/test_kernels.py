@@ -332,23 +332,30 @@ def test_slip_tests_resolve_small_turns_and_flag_reversals() -> None:
     assert K.slip_dot(np.array([0.0, 0.0, 1.5]), np.array([0.0, 0.0, 2.0]), lam) == lam * lam * 3.0
 
 
-def test_compiled_ellipse_is_the_paths_own_eq_27_bit_for_bit() -> None:
-    """softslip._kernels.ellipse_path (the compiled step loop's path) gives EllipsePath's own
-    floats at every time, including sub-step times off the grid, and NaN where Eq. 27 is
-    undefined (|y| >= |B|; a path whose cubic leaves the ellipse)."""
-    from softslip.control import EllipsePath
+def test_compiled_paths_are_the_paths_own_floats() -> None:
+    """softslip._kernels.path_values (the compiled step loop's path) gives each built-in path's
+    own floats at every time, including sub-step times off the grid and times before and after
+    a minimum-jerk motion, and NaN where Eq. 27 is undefined (|y| >= |B|: a path whose cubic
+    leaves the ellipse)."""
+    from softslip.control import CirclePath, EllipsePath, LinePath
 
-    for path in (EllipsePath(), EllipsePath(a=(-0.0813, 0.0, 0.1219, 0.5))):
+    paths = (
+        EllipsePath(),
+        EllipsePath(a=(-0.0813, 0.0, 0.1219, 0.5)),
+        LinePath((0.2, 0.0), (0.3, 0.05), 1.5),
+        CirclePath((0.0, 0.02), 0.04, -math.pi / 2, math.pi / 2, 1.0),
+    )
+    ts = np.concatenate([np.arange(3001) * 1e-3 - 0.1, np.random.default_rng(1).uniform(0, 3, 500)])
+    for path in paths:
         par = path.compiled_parameters()
         out, ref = np.empty(6), np.empty(6)
-        ts = np.concatenate([np.arange(3001) * 1e-3, np.random.default_rng(1).uniform(0, 3, 500)])
         n_nan = 0
         for t in ts:
-            K.ellipse_path(float(t), par, out)
+            K.path_values(float(t), par, out)
             path.evaluate_into(float(t), ref)
-            np.testing.assert_array_equal(out, ref)
+            np.testing.assert_array_equal(out, ref, err_msg=f"{path} at t = {t}")
             n_nan += bool(np.isnan(out[0]))
-        assert (n_nan > 0) is (path.a[3] == 0.5)  # the second path leaves the ellipse
+        assert (n_nan > 0) is (getattr(path, "a", (0, 0, 0, 0))[3] == 0.5)
 
 
 def test_torque_kernel_is_tau0_plus_K_F() -> None:

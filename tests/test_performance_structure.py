@@ -19,11 +19,13 @@ from softslip.scenario import load_scenario
 from softslip.simulator import Simulator
 
 # RK4 needs 4 stages per trial step; one more solve at the step's end tests the stationary
-# contacts' load ratio and is reused as the next grid solve; one more Pinocchio pass gives the
-# step end's sliding twist. Over paper-s1's 2 s the code before the reuse (99d3309) made 9.1
-# passes and 5.9 solves per step, this code 5.6 and 5.6. The bounds leave room for sub-steps
-# (about 4 % of paper-s1's steps are split, most of them in the first 0.3 s); a lost reuse of
-# the step end's solve would add one solve per step.
+# contacts' load ratio and is reused as the next grid solve (and its rates as the next first
+# stage, in the compiled step loop); one more Pinocchio pass gives the step end's sliding
+# twist, and another the projected state's terms. Over paper-s1's 2 s the code before the reuse
+# (99d3309) made 9.1 passes and 5.9 solves per step, the native pass (e2c9763) 5.6 and 5.6, the
+# compiled step loop 5.9 and 5.0. The bounds leave room for sub-steps (about 4 % of paper-s1's
+# steps are split, most of them in the first 0.3 s); a lost reuse of the step end's solve would
+# add one solve per step.
 MAX_COMPUTES_PER_STEP = 6.5
 MAX_SOLVES_PER_STEP = 6.0
 

@@ -848,6 +848,54 @@ def ellipse_path(t, par, out):
 
 
 @njit(cache=True)
+def min_jerk(tau):
+    """s, s', s'' of the quintic 10 t^3 - 15 t^4 + 6 t^5 on [0, 1], clamped outside
+    (softslip.control.paths._min_jerk, the same operations)."""
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau >= 1.0:
+        return 1.0, 0.0, 0.0
+    u = 1 - tau
+    s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)
+    sd = 30 * (tau * tau) * (u * u)
+    sdd = 60 * tau * u * (1 - 2 * tau)
+    return s, sd, sdd
+
+
+@njit(cache=True)
+def path_values(t, par, out):
+    """The built-in paths at t [s], the same floats as their ``evaluate``: ``out[0:6]`` =
+    [X_des (2), X_des' (2), X_des'' (2)] for ``par`` = Path.compiled_parameters(): [1, A, B,
+    a0 ... a3] Eq. 27 (:func:`ellipse_path`); [2, T, p0 (2), p1 (2)] a line in T s with the
+    minimum-jerk law (:func:`min_jerk`); [3, T, centre (2), r, phi0, phi1] an arc."""
+    kind = par[0]
+    if kind == 1.0:
+        ellipse_path(t, par[1:], out)
+        return
+    T = par[1]
+    s, sd, sdd = min_jerk(t / T)
+    if kind == 2.0:
+        for i in range(2):
+            dp = par[4 + i] - par[2 + i]
+            out[i] = par[2 + i] + s * dp
+            out[2 + i] = (sd / T) * dp
+            out[4 + i] = (sdd / (T * T)) * dp
+        return
+    r, phi0, phi1 = par[4], par[5], par[6]
+    dphi = phi1 - phi0
+    phi = phi0 + s * dphi
+    w = sd * dphi / T
+    al = sdd * dphi / (T * T)
+    c, si = math.cos(phi), math.sin(phi)
+    out[0] = par[2] + r * c
+    out[1] = par[3] + r * si
+    out[2] = -r * si * w
+    out[3] = r * c * w
+    out[4] = -r * si * al - r * c * w * w
+    out[5] = r * c * al - r * si * w * w
+
+
+@njit(cache=True)
 def rk4_point(y, k, c, out):
     """out = y + c k: an RK4 stage's state (the same IEEE operations as numpy's y + c * k)."""
     for i in range(y.shape[0]):

@@ -21,10 +21,10 @@ from ._kernels import (
     SLIPPAGE,
     STATIONARY,
     checks_pass,
-    ellipse_path,
     ellipsoid_load_ratio,
     finger_rows,
     paper_stage_out,
+    path_values,
     project,
     record_row,
     rk4_combine,
@@ -255,10 +255,10 @@ MIN_SUBSTEP = 1.0 / 256.0
 @njit(cache=True)
 def _command(cmd, path_par, table, k, t):
     """The controller's command vector's path entries (CMD_X, CMD_XD, CMD_XDD) at time t: the
-    compiled Eq. 27 (``path_par``, softslip._kernels.ellipse_path) or the table's row k (a
-    path without a compiled form, at a grid-aligned time only)."""
+    compiled path (``path_par``, softslip._kernels.path_values) or the table's row k (a path
+    without a compiled form, at a grid-aligned time only)."""
     if path_par.shape[0]:
-        ellipse_path(t, path_par, cmd)
+        path_values(t, path_par, cmd)
     else:
         for i in range(6):
             cmd[i] = table[k, i]
@@ -289,9 +289,9 @@ def paper_run(k0, n_steps, dt, y, k1, fresh_k1, current, plant, sys_bufs, consts
     rows, A, b, x, W, tau) of System; ``consts``: (tip constants, mu_c, mu_g, lam_g,
     consistent, plane_z); ``work``: the RK4 buffers (k1, k2, k3, k4, stage state, y1, dd,
     ctl); ``cmds``: four command vectors (the controller's gains and constants filled in);
-    ``path_par``: EllipsePath's [A, B, a0, a1, a2, a3], or empty: then ``paths`` gives the path's
-    [X, X', X''] at k dt (n_steps + 1 rows), k dt + dt/2 and k dt + dt (n_steps rows), and
-    a halved trial goes back to the step loop; ``state``: RUN_* entries, updated;
+    ``path_par``: Path.compiled_parameters() (softslip._kernels.path_values), or empty: then
+    ``paths`` gives the path's [X, X', X''] at k dt (n_steps + 1 rows), k dt + dt/2 and
+    k dt + dt (n_steps rows), and a halved trial goes back to the step loop; ``state``: RUN_* entries, updated;
     ``checks``: (limits, effort, stop on torque limit); ``kept``: (x, ctl, dd, tau, finger
     buffer, X_des) of the last grid solution, written here; ``rec``: the result arrays
     (record_row).

@@ -14,6 +14,9 @@ import numpy as np
 
 from ..errors import ParameterError
 
+# kinds of compiled_parameters (softslip._kernels.path_values)
+PATH_ELLIPSE, PATH_LINE, PATH_CIRCLE = 1.0, 2.0, 3.0
+
 
 class Path(ABC):
     """A planar desired path; ``evaluate(t)`` returns (X_des, X_des', X_des'')."""
@@ -50,10 +53,11 @@ class Path(ABC):
         return out
 
     def compiled_parameters(self) -> np.ndarray | None:
-        """The parameters of a compiled form of this path, or None (the default): EllipsePath
-        gives [A, B, a0, a1, a2, a3] for softslip._kernels.ellipse_path, which the compiled
-        step loop then evaluates at any time (else it reads :meth:`evaluate_many`'s tables at
-        the grid's stage times and leaves halved steps to the Python loop)."""
+        """The parameters of a compiled form of this path, or None (the default): [kind, ...]
+        for softslip._kernels.path_values (PATH_ELLIPSE, PATH_LINE, PATH_CIRCLE: the built-in
+        paths, the same floats as their :meth:`evaluate`), which the compiled step loop then
+        evaluates at any time; without one it reads :meth:`evaluate_many`'s tables at the
+        grid's stage times and leaves halved steps to the Python loop."""
         return None
 
     def sample(self, t_end: float, n: int = 2001) -> np.ndarray:
@@ -88,7 +92,7 @@ class EllipsePath(Path):
         out[0], out[1], out[2], out[3], out[4], out[5] = v
 
     def compiled_parameters(self) -> np.ndarray:
-        return np.array([self.A, self.B, *self.a], dtype=float)
+        return np.array([PATH_ELLIPSE, self.A, self.B, *self.a], dtype=float)
 
     def _values(self, t: float):
         """(x, y, x', y', x'', y'') of Eq. 27 at t [s], or None where it is undefined."""
@@ -115,9 +119,12 @@ def _min_jerk(tau: float) -> tuple[float, float, float]:
         return 0.0, 0.0, 0.0
     if tau >= 1.0:
         return 1.0, 0.0, 0.0
-    s = tau**3 * (10 - 15 * tau + 6 * tau * tau)
-    sd = 30 * tau**2 * (1 - tau) ** 2
-    sdd = 60 * tau * (1 - tau) * (1 - 2 * tau)
+    # products, not **: correctly rounded, and the compiled twin's arithmetic
+    # (softslip._kernels.path_values)
+    u = 1 - tau
+    s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)
+    sd = 30 * (tau * tau) * (u * u)
+    sdd = 60 * tau * u * (1 - 2 * tau)
     return s, sd, sdd
 
 
@@ -132,6 +139,9 @@ class LinePath(Path):
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise ParameterError(f"path.duration must be > 0 s, got {self.duration!r}")
+
+    def compiled_parameters(self) -> np.ndarray:
+        return np.array([PATH_LINE, self.duration, *self.p0, *self.p1], dtype=float)
 
     def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s, sd, sdd = _min_jerk(t / self.duration)
@@ -156,6 +166,12 @@ class CirclePath(Path):
             raise ParameterError(f"path.radius must be > 0 m, got {self.radius!r}")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise ParameterError(f"path.duration must be > 0 s, got {self.duration!r}")
+
+    def compiled_parameters(self) -> np.ndarray:
+        return np.array(
+            [PATH_CIRCLE, self.duration, *self.center, self.radius, self.phi0, self.phi1],
+            dtype=float,
+        )
 
     def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s, sd, sdd = _min_jerk(t / self.duration)
