@@ -332,30 +332,39 @@ def test_slip_tests_resolve_small_turns_and_flag_reversals() -> None:
     assert K.slip_dot(np.array([0.0, 0.0, 1.5]), np.array([0.0, 0.0, 2.0]), lam) == lam * lam * 3.0
 
 
-def test_compiled_paths_are_the_paths_own_floats() -> None:
-    """softslip._kernels.path_values (the compiled step loop's path) gives each built-in path's
-    own floats at every time, including sub-step times off the grid and times before and after
-    a minimum-jerk motion, and NaN where Eq. 27 is undefined (|y| >= |B|: a path whose cubic
-    leaves the ellipse)."""
+def test_compiled_paths_are_their_closed_forms() -> None:
+    """softslip._kernels.path_values, which evaluates the built-in paths in Python and in the
+    compiled step loop: Eq. 27 (y the cubic, x = A sqrt(1 - (y/B)^2), NaN where |y| >= |B|);
+    a line's minimum-jerk midpoint ((p0 + p1) / 2 at 15/8 of the mean speed, zero
+    acceleration) and rest outside [0, T]; an arc's constant radius and tangential speed."""
     from softslip.control import CirclePath, EllipsePath, LinePath
 
-    paths = (
-        EllipsePath(),
-        EllipsePath(a=(-0.0813, 0.0, 0.1219, 0.5)),
-        LinePath((0.2, 0.0), (0.3, 0.05), 1.5),
-        CirclePath((0.0, 0.02), 0.04, -math.pi / 2, math.pi / 2, 1.0),
-    )
-    ts = np.concatenate([np.arange(3001) * 1e-3 - 0.1, np.random.default_rng(1).uniform(0, 3, 500)])
-    for path in paths:
-        par = path.compiled_parameters()
-        out, ref = np.empty(6), np.empty(6)
-        n_nan = 0
-        for t in ts:
-            K.path_values(float(t), par, out)
-            path.evaluate_into(float(t), ref)
-            np.testing.assert_array_equal(out, ref, err_msg=f"{path} at t = {t}")
-            n_nan += bool(np.isnan(out[0]))
-        assert (n_nan > 0) is (getattr(path, "a", (0, 0, 0, 0))[3] == 0.5)
+    out = np.empty(6)
+    e = EllipsePath()
+    for t in np.linspace(0.0, 2.0, 41):
+        K.path_values(float(t), e.compiled_parameters(), out)
+        a0, a1, a2, a3 = e.a
+        y = a0 + a1 * t + a2 * t**2 + a3 * t**3
+        assert out[1] == pytest.approx(y, rel=1e-14, abs=1e-16)
+        assert out[0] == pytest.approx(e.A * math.sqrt(1.0 - (y / e.B) ** 2), rel=1e-13)
+        assert out[3] == pytest.approx(a1 + 2 * a2 * t + 3 * a3 * t**2, rel=1e-13, abs=1e-16)
+    K.path_values(3.0, EllipsePath(a=(-0.0813, 0.0, 0.1219, 0.5)).compiled_parameters(), out)
+    assert np.all(np.isnan(out))
+    line = LinePath((0.2, 0.0), (0.3, 0.05), 1.5)
+    K.path_values(0.75, line.compiled_parameters(), out)
+    dp = np.array([0.1, 0.05])
+    np.testing.assert_allclose(out[0:2], [0.25, 0.025], rtol=1e-15)
+    np.testing.assert_allclose(out[2:4], 1.875 * dp / 1.5, rtol=1e-14)
+    np.testing.assert_allclose(out[4:6], 0.0, atol=1e-15)
+    for t, p in ((-0.2, (0.2, 0.0)), (2.0, (0.3, 0.05))):
+        K.path_values(t, line.compiled_parameters(), out)
+        np.testing.assert_array_equal(out, [*p, 0.0, 0.0, 0.0, 0.0])
+    arc = CirclePath((0.0, 0.02), 0.04, -math.pi / 2, math.pi / 2, 1.0)
+    for t in np.linspace(0.05, 0.95, 19):
+        K.path_values(float(t), arc.compiled_parameters(), out)
+        rel = out[0:2] - np.array([0.0, 0.02])
+        assert np.hypot(*rel) == pytest.approx(0.04, rel=1e-14)
+        assert abs(rel @ out[2:4]) < 1e-15  # the velocity is tangential
 
 
 def test_torque_kernel_is_tau0_plus_K_F() -> None:

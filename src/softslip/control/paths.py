@@ -65,9 +65,34 @@ class Path(ABC):
         return np.array([self.evaluate(float(t))[0] for t in np.linspace(0.0, t_end, n)])
 
 
+class _CompiledPath(Path):
+    """A built-in path: evaluated by softslip._kernels.path_values from its
+    :meth:`compiled_parameters`, in Python as in the compiled step loop (one place for each
+    path's equations, the same floats everywhere)."""
+
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        out = np.empty(6)
+        self.evaluate_into(t, out)
+        return out[0:2], out[2:4], out[4:6]
+
+    def evaluate_into(self, t: float, out: np.ndarray) -> None:
+        from .._kernels import path_values  # numba: imported on first use (start-up time)
+
+        path_values(float(t), self._par, out)
+
+    @property
+    def _par(self) -> np.ndarray:
+        par = self.__dict__.get("_par_cache")
+        if par is None:
+            par = self.compiled_parameters()
+            object.__setattr__(self, "_par_cache", par)  # frozen dataclass: a private cache
+        return par
+
+
 @dataclass(frozen=True)
-class EllipsePath(Path):
-    """Eq. 27: ``x = A sqrt(1 - (y/B)^2)``, ``y = a0 + a1 t + a2 t^2 + a3 t^3``.
+class EllipsePath(_CompiledPath):
+    """Eq. 27: ``x = A sqrt(1 - (y/B)^2)``, ``y = a0 + a1 t + a2 t^2 + a3 t^3``; NaN where
+    |y| >= |B| (undefined). Evaluated by softslip._kernels.ellipse_path.
 
     Paper values: A = 0.3200 m, B = -0.0905 m, a = (-0.0813, 0, 0.1219, -0.0406) (SI).
     """
@@ -76,61 +101,15 @@ class EllipsePath(Path):
     B: float = -0.0905
     a: tuple[float, float, float, float] = (-0.0813, 0.0, 0.1219, -0.0406)
 
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        v = self._values(t)
-        if v is None:
-            nan = np.full(2, math.nan)
-            return nan, nan, nan
-        x, y, xd, yd, xdd, ydd = v
-        return np.array([x, y]), np.array([xd, yd]), np.array([xdd, ydd])
-
-    def evaluate_into(self, t: float, out: np.ndarray) -> None:
-        v = self._values(t)
-        if v is None:
-            out[0:6] = math.nan
-            return
-        out[0], out[1], out[2], out[3], out[4], out[5] = v
-
     def compiled_parameters(self) -> np.ndarray:
         return np.array([PATH_ELLIPSE, self.A, self.B, *self.a], dtype=float)
 
-    def _values(self, t: float):
-        """(x, y, x', y', x'', y'') of Eq. 27 at t [s], or None where it is undefined."""
-        a0, a1, a2, a3 = self.a
-        y = a0 + t * (a1 + t * (a2 + t * a3))
-        yd = a1 + t * (2 * a2 + 3 * a3 * t)
-        ydd = 2 * a2 + 6 * a3 * t
-        B2 = self.B * self.B
-        u = 1.0 - y * y / B2
-        if u <= 0.0:
-            return None
-        su = math.sqrt(u)
-        ud = -2.0 * y * yd / B2
-        udd = -2.0 * (yd * yd + y * ydd) / B2
-        x = self.A * su
-        xd = self.A * ud / (2.0 * su)
-        xdd = self.A * (udd / (2.0 * su) - ud * ud / (4.0 * u * su))
-        return x, y, xd, yd, xdd, ydd
-
-
-def _min_jerk(tau: float) -> tuple[float, float, float]:
-    """s, s', s'' of the quintic 10 t^3 - 15 t^4 + 6 t^5 on [0, 1] (clamped outside)."""
-    if tau <= 0.0:
-        return 0.0, 0.0, 0.0
-    if tau >= 1.0:
-        return 1.0, 0.0, 0.0
-    # products, not **: correctly rounded, and the compiled twin's arithmetic
-    # (softslip._kernels.path_values)
-    u = 1 - tau
-    s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)
-    sd = 30 * (tau * tau) * (u * u)
-    sdd = 60 * tau * u * (1 - 2 * tau)
-    return s, sd, sdd
-
 
 @dataclass(frozen=True)
-class LinePath(Path):
-    """Straight line from p0 to p1 [m] in ``duration`` [s], with a minimum-jerk time law."""
+class LinePath(_CompiledPath):
+    """Straight line from p0 to p1 [m] in ``duration`` [s], with the minimum-jerk time law
+    s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / duration, clamped to [0, 1]
+    (softslip._kernels.min_jerk)."""
 
     p0: tuple[float, float]
     p1: tuple[float, float]
@@ -143,17 +122,11 @@ class LinePath(Path):
     def compiled_parameters(self) -> np.ndarray:
         return np.array([PATH_LINE, self.duration, *self.p0, *self.p1], dtype=float)
 
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        s, sd, sdd = _min_jerk(t / self.duration)
-        p0, p1 = np.asarray(self.p0, float), np.asarray(self.p1, float)
-        dp = p1 - p0
-        T = self.duration
-        return p0 + s * dp, (sd / T) * dp, (sdd / (T * T)) * dp
-
 
 @dataclass(frozen=True)
-class CirclePath(Path):
-    """Arc of a circle (centre [m], radius [m]) from angle phi0 to phi1 [rad] in ``duration``."""
+class CirclePath(_CompiledPath):
+    """Arc of a circle (centre [m], radius [m]) from angle phi0 to phi1 [rad] in ``duration``,
+    phi = phi0 + s(t / duration) (phi1 - phi0) with LinePath's minimum-jerk law s."""
 
     center: tuple[float, float]
     radius: float
@@ -173,16 +146,3 @@ class CirclePath(Path):
             dtype=float,
         )
 
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        s, sd, sdd = _min_jerk(t / self.duration)
-        T = self.duration
-        dphi = self.phi1 - self.phi0
-        phi = self.phi0 + s * dphi
-        w = sd * dphi / T
-        al = sdd * dphi / (T * T)
-        c, si = math.cos(phi), math.sin(phi)
-        r = self.radius
-        p = np.array([self.center[0] + r * c, self.center[1] + r * si])
-        v = np.array([-r * si * w, r * c * w])
-        a = np.array([-r * si * al - r * c * w * w, r * c * al - r * si * w * w])
-        return p, v, a
