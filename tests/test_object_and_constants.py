@@ -42,6 +42,10 @@ def test_lambda_c_closed_forms():
     assert abs(lambda_c_ratio(3.0) - 0.620) < 5e-4
     assert math.isclose(lambda_c_ratio(2.0), 3 * math.pi / 16, rel_tol=1e-14)
     assert abs(lambda_c_ratio(1e6) - 2 / 3) < 1e-5
+    # uniform pressure in the limit, also where Gamma(2/k) overflows a float (k > ~1e300)
+    for k in (1e300, 1e308):
+        assert math.isclose(lambda_c_ratio(k), 2 / 3, rel_tol=1e-12)
+    assert abs(lambda_c_ratio(1e299) - lambda_c_ratio(1e301)) < 1e-12  # both forms meet
     assert lambda_c_ratio(50) > lambda_c_ratio(5) > lambda_c_ratio(3)  # approaches 2/3 from below
     assert math.isclose(lambda_c(3.0, 0.011), 0.011 * lambda_c_ratio(3.0), rel_tol=1e-15)
 

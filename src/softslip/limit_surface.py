@@ -28,7 +28,12 @@ def lambda_c_ratio(k: float) -> float:
     # math.gamma, not scipy.special's (whose import is about 0.4 s of a run's start-up); the
     # two differ by about an ulp
     k = _positive("pressure-profile exponent k", k)
-    return 0.75 * math.gamma(3.0 / k) ** 2 / (math.gamma(2.0 / k) * math.gamma(4.0 / k))
+    try:
+        return 0.75 * math.gamma(3.0 / k) ** 2 / (math.gamma(2.0 / k) * math.gamma(4.0 / k))
+    except OverflowError:  # k beyond about 1e300: Gamma(x) ~ 1/x overflows; the logarithms do not
+        return 0.75 * math.exp(
+            2.0 * math.lgamma(3.0 / k) - math.lgamma(2.0 / k) - math.lgamma(4.0 / k)
+        )
 
 
 def lambda_c(k: float, r: float) -> float:

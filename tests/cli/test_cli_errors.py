@@ -185,17 +185,26 @@ def test_usage_errors_are_one_line(capsys):
     assert "softslip run" in _one_line(capsys)
 
 
+def _python_step_loop(monkeypatch):
+    """Run the paper controller through the Python step loop and Python stages (no compiled
+    command: SlipController.output in every stage), where Python code runs at every grid step."""
+    from softslip.control.controller import SlipController
+
+    monkeypatch.setattr(SlipController, "compiled_command", lambda self, t, plant: None)
+
+
 def test_an_unexpected_error_inside_the_simulation_is_a_status_and_keeps_the_records(
     tmp_path, capsys, monkeypatch
 ):
     from softslip.system import System
 
+    _python_step_loop(monkeypatch)
     real = System.solve
     calls = {"n": 0}
 
     def flaky(self, *args, **kwargs):
-        # System.solve runs at least once per grid step (the Table-1 solve of each grid point;
-        # the RK4 stages call System.stage_rates), so the 21st call falls inside the 50 steps
+        # in the Python step loop System.solve runs at least once per grid step (the Table-1
+        # solve of each grid point), so the 21st call falls inside the 50 steps
         calls["n"] += 1
         if calls["n"] > 20:
             raise RuntimeError("pinocchio: something odd")
@@ -226,10 +235,25 @@ def test_tip_force_limit_stops_the_run_naming_time_and_value(tmp_path, capsys):
     assert arrays["t"][-1] < t_stop
 
 
-def test_nan_is_named_a_divergence(tmp_path, capsys):
-    assert main([*RUN, "--set", "tip.k=1e308", "--out", str(tmp_path / "r")]) == 1
+def test_nan_is_named_a_divergence(tmp_path, capsys, monkeypatch):
+    """A NaN inside the simulation (a drive whose torques turn NaN after 20 ms) stops the run as
+    a divergence that names the NaN, not as a lift-off or another stop."""
+    from softslip.control.controller import SlipController
+
+    _python_step_loop(monkeypatch)
+    real = SlipController.output
+
+    def broken(self, t, *args, **kwargs):
+        out = real(self, t, *args, **kwargs)
+        if t > 0.02:
+            out.tau0[:] = float("nan")
+        return out
+
+    monkeypatch.setattr(SlipController, "output", broken)
+    assert main([*RUN, "--out", str(tmp_path / "r")]) == 1
     line = _one_line(capsys)
     assert "diverged" in line and "nan" in line and "lift-off" not in line
+    assert "t = 0.02" in line  # the first grid point after the NaN torques
 
 
 def _strict(constant):
