@@ -927,7 +927,7 @@ class Simulator:
                 if self._run_kernel is not None:
                     # the steps without hybrid events from here, compiled (grid points up to
                     # j - 1 recorded, grid point j's solution kept for _eval)
-                    j, y = self._compiled_run(k, n_steps, dt, y, stuck, modes, fbars, sol, rec, c)
+                    j, y = self._compiled_run(k, n_steps, dt, y, stuck, modes, fbars, sol, c)
                     if j > k:
                         k_done = min(j - 1, n_steps)
                         if bar is not None:
@@ -1119,7 +1119,7 @@ class Simulator:
             )
         return rk["paths"]
 
-    def _compiled_run(self, k, n_steps, dt, y, stuck, modes, fbars, sol, rec, c: _Counters):
+    def _compiled_run(self, k, n_steps, dt, y, stuck, modes, fbars, sol, c: _Counters):
         """Take the grid steps from t_k that have no hybrid event in one compiled call
         (System.paper_run). Returns (j, y(t_j)): grid points up to j - 1 are recorded, and
         grid point j's solution is kept for the step loop's next solve (_eval's cache);
@@ -1128,9 +1128,10 @@ class Simulator:
 
         The same arithmetic as the step loop (compiled stages, slip tests, projection, the
         step end's frozen solve kept as the next grid solve, the checks' screen, the record,
-        the controller's step start and end) for the steps the loop would take as one accepted
-        trial: frozen hypotheses with no incipient contact and not both contacts stationary,
-        no internal law states. Anything else hands the grid point back to the loop.
+        the controller's step start and end) for the steps the loop would take as accepted
+        trials (halved where a sliding twist is unresolved) with no event: frozen hypotheses
+        with no incipient contact and not both contacts stationary, no internal law states.
+        Anything else hands the grid step back to the loop, from t_j.
         """
         if INCIPIENT in modes or (modes[0] == STATIONARY and modes[1] == STATIONARY):
             return k, y
