@@ -330,13 +330,16 @@ class Simulator:
             self._terms_key = self._state_key(y)
             self._terms_count = self.system.finger.n_compute
         sol, ctl = res
-        n = self.n
-        o = _kernels.CTL_TAU0
-        out = DriveOutput(
+        return sol, frozen[0], frozen[1], self._drive_output(ctl, x_des)
+
+    def _drive_output(self, ctl, x_des) -> DriveOutput:
+        """The paper controller's DriveOutput from a compiled stage's ctl vector
+        (softslip._kernels.CTL_*: tau0, K, a, N_des) and the path's X_des."""
+        n, o = self.n, _kernels.CTL_TAU0
+        return DriveOutput(
             ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4),
             ctl[_kernels.CTL_A : _kernels.CTL_A + 3], x_des, float(ctl[_kernels.CTL_NDES]),
         )
-        return sol, frozen[0], frozen[1], out
 
     def _zs(self, y):
         """(tip, ground) internal law states in y (None for a hybrid law)."""
@@ -1167,12 +1170,7 @@ class Simulator:
             kx, kctl, kdd, ktau, kbuf, kxd = rk["kept"]
             terms = sys.finger.terms_in(kbuf.copy(), float(kdd[0]), float(kdd[1]))
             sol_j, ctl = sys._paper_solution(y_run, modes, frozen[2], kx, kctl, kdd, ktau, terms)
-            n, o = self.n, _kernels.CTL_TAU0
-            out_j = DriveOutput(
-                ctl[o : o + n], ctl[o + n : o + 5 * n].reshape(n, 4),
-                ctl[_kernels.CTL_A : _kernels.CTL_A + 3], kxd.copy(),
-                float(ctl[_kernels.CTL_NDES]),
-            )
+            out_j = self._drive_output(ctl, kxd.copy())
             self._keep_end_solve(j * dt, y_run, stuck, frozen, sol_j, modes, out_j)
         return j, y_run
 
