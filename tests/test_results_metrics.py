@@ -228,3 +228,55 @@ def test_the_median_window_of_a_two_sample_run_is_set_by_its_step():
     assert f["peak_N_c_median5ms"] == 0.4
     assert f["peak_abs_M_c_median5ms"] == 0.3
     assert f["peak_abs_tau_median5ms"] == [2.0]
+
+
+def test_nearest_distances_are_a_k_d_trees_bit_for_bit_and_the_brute_force_minimum():
+    """The path deviation's exact nearest distances (a sorted sweep) against two independent
+    computations: scipy's cKDTree (what the metric used before, the same floats) and the
+    brute-force minimum over all pairs; over point clouds of 1 to 3000 points at scales from
+    1e-3 to 1e3 m, and a dense Eq. 27 path with queries a millimetre off it."""
+    from scipy.spatial import cKDTree
+
+    from softslip.control.paths import EllipsePath
+
+    rng = np.random.default_rng(7)
+    clouds = []
+    for n, scale in ((1, 1.0), (2, 1e-3), (50, 1.0), (3000, 1e3), (700, 1.0)):
+        clouds.append((rng.normal(size=(n, 2)) * scale, rng.normal(size=(400, 2)) * scale))
+    path = EllipsePath().sample(2.0, 20001)
+    clouds.append((path, path[::7] + rng.normal(size=path[::7].shape) * 1e-3))
+    clouds.append((np.repeat(rng.normal(size=(5, 2)), 40, axis=0), rng.normal(size=(50, 2))))
+    for points, queries in clouds:
+        got = results.nearest_distances(points, queries)
+        tree, _ = cKDTree(points).query(queries)
+        assert np.array_equal(got, tree)
+        if len(points) * len(queries) <= 2e6:
+            brute = np.sqrt(((queries[:, None, :] - points[None, :, :]) ** 2).sum(-1)).min(1)
+            np.testing.assert_allclose(got, brute, rtol=1e-15, atol=0)
+
+
+def test_nearest_distances_skip_points_that_are_not_finite_and_name_nan_queries_inf():
+    """An Eq. 27 path is NaN where it is undefined: such samples are no candidates (a point at
+    (3, 4) is 5 m from the origin whatever NaN rows surround it); a NaN query, or no finite
+    point, is infinitely far."""
+    pts = np.array([[np.nan, 0.0], [3.0, 4.0], [np.nan, np.nan], [6.0, 8.0]])
+    q = np.array([[0.0, 0.0], [np.nan, 1.0], [6.0, 8.0]])
+    got = results.nearest_distances(pts, q)
+    assert got[0] == 5.0 and math.isinf(got[1]) and got[2] == 0.0
+    assert math.isinf(results.nearest_distances(np.full((3, 2), np.nan), q[:1])[0])
+
+
+def test_dense_path_samples_are_the_paths_own_evaluations():
+    """Path.sample (now through evaluate_many's compiled table) gives every point exactly as
+    the path's own evaluate at that time, for the built-in paths and a user's subclass."""
+    from softslip.control.paths import CirclePath, EllipsePath, LinePath, Path
+
+    class Parabola(Path):
+        def evaluate(self, t):
+            return np.array([t, t * t]), np.array([1.0, 2 * t]), np.array([0.0, 2.0])
+
+    for path in (EllipsePath(), LinePath((0.1, 0.0), (0.2, 0.05), 1.5),
+                 CirclePath((0.2, 0.0), 0.03, 0.0, 2.0, 1.2), Parabola()):
+        ts = np.linspace(0.0, 2.0, 301)
+        want = np.array([path.evaluate(float(t))[0] for t in ts])
+        assert np.array_equal(path.sample(2.0, 301), want, equal_nan=True)

@@ -28,7 +28,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from ._aot import njit
 
 # contact modes as the kernels see them (softslip.contact.ContactState values)
 STATIONARY, INCIPIENT, SLIPPAGE = 0, 1, 2
@@ -893,6 +894,51 @@ def path_values(t, par, out):
     out[3] = r * c * w
     out[4] = -r * si * al - r * c * w * w
     out[5] = r * c * al - r * si * w * w
+
+
+@njit(cache=True)
+def path_table(ts, par, out):
+    """:func:`path_values` at each time of ``ts`` [s] into the rows of ``out`` (len(ts), 6):
+    Path.evaluate_many and Path.sample of the built-in paths, the same floats as ``evaluate``."""
+    for i in range(ts.shape[0]):
+        path_values(ts[i], par, out[i])
+
+
+@njit(cache=True)
+def nearest_distances(px, py, qx, qy, out):
+    """out[i] = the Euclidean distance [m] from the query point (qx[i], qy[i]) to the nearest
+    of the points (px, py), which are sorted by px (ascending, finite): the summary's path
+    deviation. Exact, not approximate: a sweep outward from the query's place in px that
+    stops where the x gap alone exceeds the best distance so far; the distance is the
+    k-d tree's, sqrt(dx^2 + dy^2) summed in that order. A NaN query gives inf."""
+    n = px.shape[0]
+    for i in range(qx.shape[0]):
+        x, y = qx[i], qy[i]
+        lo, hi = 0, n
+        while lo < hi:  # the first index with px >= x
+            mid = (lo + hi) // 2
+            if px[mid] < x:
+                lo = mid + 1
+            else:
+                hi = mid
+        best = math.inf
+        for j in range(lo, n):
+            dx = px[j] - x
+            if dx * dx > best:
+                break
+            dy = py[j] - y
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best = d2
+        for j in range(lo - 1, -1, -1):
+            dx = px[j] - x
+            if dx * dx > best:
+                break
+            dy = py[j] - y
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best = d2
+        out[i] = math.sqrt(best)
 
 
 @njit(cache=True)

@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, types
 
+from ._aot import external, njit
 from ._kernels import (
     CMD_PHI,
     CTL_A,
@@ -40,9 +40,13 @@ from .robot import native
 if native.load() is None:  # pragma: no cover - the importer checks first
     raise ImportError(f"the native Pinocchio pass is {native.status()}")
 
-_i8 = types.int64
-# void ss_plant_terms(plant, q, v, Mr, nle, J6, acc, w, p_tip): addresses as int64
-_plant_terms = types.ExternalFunction("ss_plant_terms", types.void(*([_i8] * 9)))
+# void ss_plant_terms(plant, q, v, Mr, nle, J6, acc, w, p_tip): addresses as int64 (None in
+# softslip._aot's AOT mode, where the compiled kernels have it built in)
+_plant_terms = external("ss_plant_terms", 9)
+if _plant_terms is not None:  # JIT mode: numba's linker resolves ss_plant_terms in the library
+    import llvmlite.binding as llvm
+
+    llvm.load_library_permanently(native.library_file())
 
 
 @njit(cache=True)

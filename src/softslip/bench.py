@@ -93,7 +93,16 @@ def machine_info() -> dict[str, Any]:
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "not set"),
         "versions": versions,
         "pinocchio_pass": _pinocchio_pass(),
+        "kernels": _kernels_mode(),
     }
+
+
+def _kernels_mode() -> str:
+    """Where the step kernels' machine code comes from (softslip._aot.status): ahead of time,
+    or numba's JIT and why."""
+    from . import _aot
+
+    return _aot.status()
 
 
 def _pinocchio_pass() -> str:
@@ -268,6 +277,7 @@ def format_bench(res: dict[str, Any]) -> str:
         f"numpy {v.get('numpy')}, mujoco {v.get('mujoco')}; OPENBLAS_CORETYPE "
         f"{m['OPENBLAS_CORETYPE']}; load average {m['load_average']}",
         f"Pinocchio pass: {m.get('pinocchio_pass', 'not recorded')}",
+        f"step kernels: {m.get('kernels', 'not recorded')}",
         f"best of {res['repeat']}; simulation only (no build, no writing)",
         "",
         f"{'scenario':24s} {'n':>2s} {'wall [s]':>9s} {'us/step':>9s} {'solves':>7s} "

@@ -218,6 +218,9 @@ def check_reaches_plane(finger: Finger, z: float, samples: int = 4000) -> None:
     lo = np.maximum(finger.model.lowerPositionLimit, -np.pi)
     hi = np.minimum(finger.model.upperPositionLimit, np.pi)
     qs = rng.uniform(lo, hi, size=(samples, finger.n))
+    for q in qs:  # the first sample at or below z settles it (most fingers: the first few)
+        if finger.tip_position(q)[2] <= z:
+            return
     heights = np.array([finger.tip_position(q)[2] for q in qs])
     k = int(np.argmin(heights))
     if heights[k] <= z:

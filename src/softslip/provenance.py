@@ -125,6 +125,9 @@ def dependency_versions() -> dict[str, str]:
         dists.update(mapping.get(mod, ()))
     if "example-robot-data-loaders" in dists:  # its robots (URDFs, meshes) are a data-only dist
         dists.add("example-robot-data")
+    aot = sys.modules.get("softslip._aot")
+    if aot is not None and aot._MODE == "aot":  # numba compiled the kernels, ahead of time
+        dists.update(("numba", "llvmlite"))
     out = {}
     for dist in sorted(dists, key=str.lower):
         try:

@@ -157,15 +157,32 @@ def path_geometry(path, t_end: float, n: int = 20001) -> tuple[np.ndarray, float
     return pts, length
 
 
+def nearest_distances(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
+    """The Euclidean distance [m] from each query (m, 2) to the nearest of ``points`` (n, 2),
+    exactly (softslip._kernels.nearest_distances: a sorted sweep, the distances a k-d tree
+    gives, without scipy.spatial's 0.3-0.7 s import). Points that are not finite (an
+    Eq. 27 path where it is undefined) are no candidates; a query that is not finite, or no
+    finite point at all, gives inf."""
+    from ._kernels import nearest_distances as kernel
+
+    points = np.asarray(points, dtype=float)
+    points = points[np.isfinite(points).all(axis=1)]
+    order = np.argsort(points[:, 0], kind="stable")
+    px = np.ascontiguousarray(points[order, 0])
+    py = np.ascontiguousarray(points[order, 1])
+    queries = np.asarray(queries, dtype=float)
+    out = np.empty(len(queries))
+    kernel(px, py, np.ascontiguousarray(queries[:, 0]), np.ascontiguousarray(queries[:, 1]), out)
+    return out
+
+
 def compute_metrics(arrays: dict[str, np.ndarray], path, t_end: float, R: float) -> dict[str, Any]:
     """The summary metrics of the output contract (SI units)."""
     t = arrays["t"]
     X_o = arrays["q_o"][:, :2]
     err = np.linalg.norm(arrays["x_des"] - X_o, axis=1)
     pts, length = path_geometry(path, t_end)
-    from scipy.spatial import cKDTree  # (imported where used: start-up time)
-
-    dist, _ = cKDTree(pts).query(X_o)
+    dist = nearest_distances(pts, X_o)
     ds = arrays["delta_s"]
     slipping = np.flatnonzero(ds > SLIP_THRESHOLD)
     k_peak = int(np.argmax(ds)) if ds.size else 0

@@ -61,8 +61,8 @@ class Path(ABC):
         return None
 
     def sample(self, t_end: float, n: int = 2001) -> np.ndarray:
-        """(n, 2) points of the path on [0, t_end]."""
-        return np.array([self.evaluate(float(t))[0] for t in np.linspace(0.0, t_end, n)])
+        """(n, 2) points of the path on [0, t_end] (:meth:`evaluate_many`'s X_des)."""
+        return self.evaluate_many(np.linspace(0.0, t_end, n))[:, 0:2].copy()
 
 
 class _CompiledPath(Path):
@@ -76,9 +76,16 @@ class _CompiledPath(Path):
         return out[0:2], out[2:4], out[4:6]
 
     def evaluate_into(self, t: float, out: np.ndarray) -> None:
-        from .._kernels import path_values  # numba: imported on first use (start-up time)
+        from .._kernels import path_values  # imported on first use (start-up time)
 
         path_values(float(t), self._par, out)
+
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        from .._kernels import path_table
+
+        out = np.empty((len(ts), 6))
+        path_table(np.ascontiguousarray(ts, dtype=float), self._par, out)
+        return out
 
     @property
     def _par(self) -> np.ndarray:

@@ -175,7 +175,8 @@ def load() -> ctypes.CDLL | None:
     try:
         if not path.is_file():
             _build(path, inputs[1])
-        lib = ctypes.CDLL(str(path))
+        # global: the ahead-of-time kernels bind ss_plant_terms lazily (softslip._aot)
+        lib = ctypes.CDLL(str(path), mode=ctypes.RTLD_GLOBAL)
         lib.ss_plant_new.restype = ctypes.c_void_p
         lib.ss_plant_new.argtypes = [ctypes.c_int64] + [ctypes.c_void_p] * 3 + [
             ctypes.c_void_p,
@@ -187,14 +188,18 @@ def load() -> ctypes.CDLL | None:
         ]
         lib.ss_plant_free.argtypes = [ctypes.c_void_p]
         lib.ss_plant_free.restype = None
-        import llvmlite.binding as llvm
-
-        llvm.load_library_permanently(str(path))  # numba's kernels resolve ss_plant_terms here
     except (OSError, RuntimeError) as exc:
         _STATUS = f"unavailable (build of {path.name} failed: {exc}): Pinocchio's Python API"
         return None
     _LIB, _STATUS = lib, f"native ({path})"
     return _LIB
+
+
+def library_file() -> str:
+    """The path of the loaded library (after :func:`load` returned it)."""
+    if _LIB is None:
+        raise RuntimeError("the native library is not loaded")
+    return str(_LIB._name)
 
 
 def status() -> str:

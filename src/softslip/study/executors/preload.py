@@ -4,7 +4,7 @@
 (:mod:`softslip.study.executors.server`). The server imports this module before it forks any
 worker: it imports the simulation stack (numpy, Pinocchio, numba, softslip's runner and study
 worker) and steps the built-in paper-s1 scenario in memory for a few steps (nothing written),
-which loads numba's cached kernels, and fills the per-process caches a first run fills (the git
+which loads the compiled kernels (softslip._aot), and fills the per-process caches a first run fills (the git
 state and dependency versions of the provenance block, the URDF verdicts).
 A forked worker inherits all of it, so its first sample costs what its later samples cost, and
 the server does this work while the parent process is still parsing and validating the study.
@@ -17,6 +17,8 @@ swallowed: the worker then loads what it needs on its first sample, as a cold pr
 
 from __future__ import annotations
 
+import numpy as np
+
 WARM_T_END_S = 2e-3
 """Duration of the warm-up run [s]: a few steps of paper-s1 (the kernels load on first call)."""
 
@@ -26,15 +28,13 @@ def warm() -> bool:
 
     The warm-up builds paper-s1 and steps it for :data:`WARM_T_END_S` (the compiled kernels load
     on their first call), computes the provenance block once (its git state and dependency
-    versions are cached per process) and imports what the metrics import on first use. It skips
+    versions are cached per process) and loads the metrics' nearest-distance kernel. It skips
     the run's summary: the metrics' dense path samples are per-sample work, not a one-off.
     """
     try:
         import io
         import warnings
         from contextlib import redirect_stderr, redirect_stdout
-
-        from scipy.spatial import cKDTree  # noqa: F401 (the metrics' first call imports it)
 
         from ...provenance import provenance
         from ...runner import build_checked
@@ -52,6 +52,9 @@ def warm() -> bool:
             setup = build_checked(scenario)
             Simulator(setup.system, setup.controller).run(setup.x0, setup.dt, setup.t_end)
             provenance(setup.scenario.params)
+            from ...results import nearest_distances
+
+            nearest_distances(np.zeros((1, 2)), np.zeros((1, 2)))
     except Exception:  # a cold worker is slower, never wrong
         return False
     return True
