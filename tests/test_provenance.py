@@ -81,3 +81,20 @@ def test_the_cached_module_map_equals_a_fresh_scan_and_a_corrupt_entry_is_rebuil
         assert not entry.exists()
     finally:
         provenance._module_distributions.cache_clear()
+
+
+def test_installed_version_is_importlib_metadatas_for_every_installed_distribution():
+    """The one-scan version lookup against importlib.metadata (the reference), for all ~130
+    distributions of the test environment, under their own and their normalised names."""
+    from importlib import metadata
+
+    from softslip.provenance import installed_version
+
+    names = {d.metadata["Name"] for d in metadata.distributions()}
+    assert len(names) > 20
+    for name in sorted(names):
+        assert installed_version(name) == metadata.version(name), name
+        alias = name.replace("-", "_").upper()
+        assert installed_version(alias) == metadata.version(name), alias
+    with pytest.raises(metadata.PackageNotFoundError):
+        installed_version("no-such-distribution-softslip")

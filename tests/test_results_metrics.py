@@ -280,3 +280,17 @@ def test_dense_path_samples_are_the_paths_own_evaluations():
         ts = np.linspace(0.0, 2.0, 301)
         want = np.array([path.evaluate(float(t))[0] for t in ts])
         assert np.array_equal(path.sample(2.0, 301), want, equal_nan=True)
+
+
+def test_despike_is_numpys_running_median_bit_for_bit_nan_included():
+    """The odd-window median by partition against numpy.median over the same windows (the
+    reference), on random data with ties and NaNs, for widths 1, 3, 5 and 9; an even width
+    still takes numpy.median."""
+    rng = np.random.default_rng(3)
+    x = np.round(rng.normal(size=400), 1)  # ties
+    x[[5, 77, 78, 300]] = np.nan
+    for width in (1, 3, 5, 9, 4):
+        h = width // 2
+        windows = np.lib.stride_tricks.sliding_window_view(np.pad(x, h, mode="edge"), width)
+        want = np.median(windows, axis=-1)
+        assert np.array_equal(results.despike(x, width), want, equal_nan=True), width

@@ -46,6 +46,52 @@ def scenario_hash(params: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
+@functools.lru_cache(maxsize=1)
+def _metadata_entries() -> dict[str, tuple[str, str]]:
+    """Normalised distribution name -> (sys.path entry, ``*.dist-info`` / ``*.egg-info`` name),
+    the first on sys.path, as importlib.metadata finds it."""
+    import re
+
+    found: dict[str, tuple[str, str]] = {}
+    for entry in sys.path:
+        try:
+            names = sorted(n for n in os.listdir(entry or ".") if n.endswith(("dist-info", "egg-info")))
+        except OSError:
+            continue
+        for name in names:
+            dist = re.sub(r"[-_.]+", "-", name.rsplit(".", 1)[0].split("-")[0]).lower()
+            found.setdefault(dist, (entry or ".", name))
+    return found
+
+
+@functools.cache
+def installed_version(name: str) -> str:
+    """``importlib.metadata.version(name)``, read from the one metadata file (a directory
+    scan once per process instead of importlib.metadata's import, 60 ms, and its search per
+    call). Raises importlib.metadata.PackageNotFoundError (an ImportError) when not installed."""
+    import re
+
+    found = _metadata_entries().get(re.sub(r"[-_.]+", "-", name).lower())
+    if found is not None:
+        base = os.path.join(*found)
+        if found[1].endswith(".dist-info"):
+            meta = os.path.join(base, "METADATA")
+        else:
+            meta = os.path.join(base, "PKG-INFO") if os.path.isdir(base) else base
+        try:
+            with open(meta, encoding="utf-8") as f:
+                for line in f:
+                    if line.startswith("Version:"):
+                        return line.partition(":")[2].strip()
+                    if not line.strip():
+                        break
+        except OSError:
+            pass
+    from importlib import metadata
+
+    return metadata.version(name)
+
+
 def _installed_fingerprint() -> str:
     """SHA-256 of what decides the module -> distribution map: the interpreter, and every
     ``*.dist-info`` / ``*.egg-info`` entry on sys.path with its modification time (an install,
@@ -116,8 +162,6 @@ def _scan_module_distributions() -> dict[str, list[str]]:
 
 def dependency_versions() -> dict[str, str]:
     """Versions of the installed distributions whose top-level modules are imported now."""
-    from importlib import metadata
-
     mapping = _module_distributions()
     top = {name.partition(".")[0] for name in list(sys.modules)}
     dists: set[str] = set()
@@ -131,8 +175,8 @@ def dependency_versions() -> dict[str, str]:
     out = {}
     for dist in sorted(dists, key=str.lower):
         try:
-            out[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:  # pragma: no cover - a stale mapping
+            out[dist] = installed_version(dist)
+        except ImportError:  # pragma: no cover - a stale mapping (PackageNotFoundError)
             continue
     return out
 

@@ -147,7 +147,13 @@ def despike(x: np.ndarray, width: int = 5) -> np.ndarray:
     h = width // 2
     padded = np.pad(x, h, mode="edge")
     windows = np.lib.stride_tricks.sliding_window_view(padded, width)
-    return np.median(windows, axis=-1)
+    if width % 2 == 0:
+        return np.median(windows, axis=-1)
+    # an odd window's median is its middle order statistic: numpy.median's value exactly
+    # (it partitions at h and averages that one element), without its first call's 30 ms
+    med = np.partition(windows, h, axis=-1)[:, h]
+    med[np.isnan(windows).any(axis=-1)] = np.nan  # numpy.median: NaN in, NaN out
+    return med
 
 
 def path_geometry(path, t_end: float, n: int = 20001) -> tuple[np.ndarray, float]:
@@ -233,13 +239,13 @@ def filtered_peaks(arrays: dict[str, np.ndarray]) -> dict[str, Any]:
 
 def software_versions() -> dict[str, str]:
     """Versions of softslip and the libraries that shape its numbers."""
-    from importlib import metadata
+    from .provenance import installed_version
 
     out = {"python": platform.python_version()}
     for name in ("softslip", "pin", "numpy", "scipy", "example-robot-data", "yourdfpy"):
         try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
+            out[name] = installed_version(name)
+        except ImportError:  # importlib.metadata.PackageNotFoundError
             out[name] = "not installed"
     return out
 

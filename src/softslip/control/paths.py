@@ -27,10 +27,11 @@ class Path(ABC):
 
     def check(self, t_end: float) -> None:
         """Raise ParameterError if the path is undefined somewhere on [0, t_end]."""
-        for t in np.linspace(0.0, t_end, 201):
-            p, v, a = self.evaluate(float(t))
-            if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
-                raise ParameterError(f"path {self!r} is undefined at t = {t:.4g} s")
+        ts = np.linspace(0.0, t_end, 201)
+        bad = ~np.isfinite(self.evaluate_many(ts)).all(axis=1)  # evaluate's values, one call
+        if bad.any():
+            t = ts[int(np.argmax(bad))]
+            raise ParameterError(f"path {self!r} is undefined at t = {t:.4g} s")
 
     def evaluate_into(self, t: float, out: np.ndarray) -> None:
         """Write [X_des (2), X_des' (2), X_des'' (2)] at time t [s] into ``out`` (6,).

@@ -949,7 +949,6 @@ def _yourdfpy_stamp(file: Path) -> Path | None:
     it. Failures are never recorded, so a bad file always gets yourdfpy's own message.
     """
     import hashlib
-    from importlib import metadata
 
     from .._cache import cache_dir
 
@@ -957,9 +956,11 @@ def _yourdfpy_stamp(file: Path) -> Path | None:
     if root is None:
         return None
     try:
-        version = metadata.version("yourdfpy")
+        from ..provenance import installed_version
+
+        version = installed_version("yourdfpy")
         digest = hashlib.sha256(file.read_bytes() + version.encode()).hexdigest()
-    except (OSError, metadata.PackageNotFoundError):
+    except (OSError, ImportError):  # ImportError: importlib.metadata.PackageNotFoundError
         return None
     return root / "yourdfpy-ok" / digest
 
