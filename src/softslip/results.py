@@ -127,10 +127,42 @@ def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
+    """The bytes of numpy.savez_compressed's file of ``arrays``."""
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    atomic_write_bytes(path, npz_bytes(arrays))
+
+
+class _Encoding:
+    """npz_bytes(arrays) in a second thread (zlib's deflate runs without the GIL, so the two
+    npz files of a run compress side by side); :meth:`result` returns the bytes or raises what
+    the encoding raised."""
+
+    def __init__(self, arrays: dict[str, np.ndarray]) -> None:
+        import threading
+
+        self._out: tuple[bytes | None, BaseException | None] = (None, None)
+        self._thread = threading.Thread(target=self._run, args=(arrays,), daemon=True)
+        self._thread.start()
+
+    def _run(self, arrays: dict[str, np.ndarray]) -> None:
+        try:
+            self._out = (npz_bytes(arrays), None)
+        except BaseException as exc:  # handed to the caller of result()
+            self._out = (None, exc)
+
+    def result(self) -> bytes:
+        self._thread.join()
+        data, exc = self._out
+        if exc is not None:
+            raise exc
+        assert data is not None
+        return data
 
 
 def median_width(dt: float) -> int:
@@ -285,10 +317,14 @@ def write_run_files(
     target = Path(target)
     summary[RUN_ID_KEY] = run_id
     rid = np.array(run_id)
-    _write(target / "result.npz", lambda p: atomic_savez(
-        p, {**{k: arrays[k] for k in RESULT_KEYS}, RUN_ID_KEY: rid}))
     diag = {k: v for k, v in arrays.items() if k not in RESULT_KEYS}
-    _write(target / "diagnostics.npz", lambda p: atomic_savez(p, {**diag, RUN_ID_KEY: rid}))
+    diag_bytes = _Encoding({**diag, RUN_ID_KEY: rid})  # beside result.npz's encoding
+    try:
+        _write(target / "result.npz", lambda p: atomic_savez(
+            p, {**{k: arrays[k] for k in RESULT_KEYS}, RUN_ID_KEY: rid}))
+        _write(target / "diagnostics.npz", lambda p: atomic_write_bytes(p, diag_bytes.result()))
+    finally:
+        diag_bytes._thread.join()
     _write(target / "summary.json", lambda p: atomic_write_text(p, dumps_json(summary)))
 
 

@@ -14,6 +14,7 @@ surviving classes of the audit in issue 16; the rest were added while closing th
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -44,8 +45,7 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      f"{T_METRICS}::test_median_width_spans_5_ms_with_an_odd_count"),
     # 4-5. result writing
     ("src/softslip/results.py",
-     "    buf = io.BytesIO()\n    np.savez_compressed(buf, **arrays)\n"
-     "    atomic_write_bytes(path, buf.getvalue())",
+     "    atomic_write_bytes(path, npz_bytes(arrays))",
      "    np.savez_compressed(path, **arrays)",
      f"{T_METRICS}::test_a_result_npz_that_fails_while_being_encoded_leaves_the_old_file_intact"),
     ("src/softslip/results.py",
@@ -53,7 +53,7 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      "    path = Path(path)\n    path.write_bytes(data)\n    return",
      f"{T_METRICS}::test_a_result_npz_that_fails_before_its_rename_leaves_the_old_file_intact"),
     ("src/softslip/results.py",
-     '    _write(target / "diagnostics.npz", lambda p: atomic_savez(p, {**diag, RUN_ID_KEY: rid}))\n',
+     '        _write(target / "diagnostics.npz", lambda p: atomic_write_bytes(p, diag_bytes.result()))\n',
      "",
      f"{T_METRICS}::test_write_run_files_writes_the_diagnostics_with_every_non_contract_array"),
     # 6. stick-to-slip location disabled
@@ -152,7 +152,7 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
      T_DEFAULTS),
     ("src/softslip/tip.py", "        if not N > 0.0:", "        if not N >= 0.0:",
      "tests/test_tip_law.py"),
-    ("src/softslip/results.py", "            out[name] = metadata.version(name)",
+    ("src/softslip/results.py", "            out[name] = installed_version(name)",
      "            out[name] = None", T_METRICS),
     ("src/softslip/simulator.py", 'or getattr(self.drive, "step_start_keeps_output", False)',
      'or getattr(self.drive, "XXstep_start_keeps_outputXX", False)',
@@ -276,9 +276,14 @@ def check(src: str, old: str, new: str, test: str) -> bool:
         return False
     path.write_text(text.replace(old, new, 1), encoding="utf-8")
     try:
+        # a mutated kernel runs under numba's JIT: the AOT extension would be rebuilt per
+        # mutant (softslip._aot; the JIT recompiles only what changed)
+        env = dict(os.environ)
+        if src in ("src/softslip/_kernels.py", "src/softslip/_native_kernels.py"):
+            env["SOFTSLIP_AOT"] = "off"
         proc = subprocess.run(
             [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", test],
-            cwd=REPO, capture_output=True, text=True, timeout=900,
+            cwd=REPO, capture_output=True, text=True, timeout=900, env=env,
         )
     finally:
         path.write_text(text, encoding="utf-8")

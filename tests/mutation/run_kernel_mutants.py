@@ -131,6 +131,7 @@ def run_one(work: Path, code: str, tests: list[str], timeout: float,
         shutil.rmtree(pyc, ignore_errors=True)
     with tempfile.TemporaryDirectory(prefix="kmut-numba-") as cache:
         env = dict(os.environ, PYTHONPATH=str(work / "src"), NUMBA_CACHE_DIR=cache,
+                   SOFTSLIP_AOT="off",  # numba's JIT compiles the mutant (softslip._aot)
                    PYTHONDONTWRITEBYTECODE="1")
         if boundscheck:  # an index outside an array raises IndexError instead of reading on
             env["NUMBA_BOUNDSCHECK"] = "1"
