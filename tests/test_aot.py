@@ -101,8 +101,11 @@ def test_a_paper_run_never_imports_numba():
             [sys.executable, "-c", code, os.path.join(tmp, "run")], capture_output=True,
             text=True, timeout=300, check=False,
         )
-    assert res.returncode == 0, res.stderr[-3000:]
-    assert res.stdout.strip().splitlines()[-1] == "[]"
+        assert res.returncode == 0, res.stderr[-3000:]
+        assert res.stdout.strip().splitlines()[-1] == "[]"
+        # and the summary still names the compiler of its kernels and the versions block's scipy
+        deps = json.loads(Path(tmp, "run", "summary.json").read_text())["provenance"]["dependencies"]
+        assert {"numba", "llvmlite", "scipy", "numpy", "pin"} <= set(deps)
 
 
 @needs_aot
@@ -214,3 +217,22 @@ def test_kernel_parameters_have_no_defaults():
         if fn is not None and fn.__module__ == "softslip._kernels":
             params = inspect.signature(fn).parameters.values()
             assert all(p.default is inspect.Parameter.empty for p in params), name
+
+
+@needs_aot
+def test_an_unwritable_cache_falls_back_to_the_jit_and_says_why(tmp_path):
+    """A cache folder where the build cannot be written (a file where its ``aot`` folder
+    goes; the native pass's library is there): the process runs the JIT kernels (the same
+    numbers), names the reason, and leaves the file alone."""
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    (cache / "native").symlink_to(Path(native.library_file()).parent)
+    (cache / "aot").write_text("not a folder")
+    code = "from softslip import _aot; print(_aot.status())"
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True,
+        env={**os.environ, "SOFTSLIP_CACHE_DIR": str(cache)},
+    )
+    status = res.stdout.strip()
+    assert status.startswith("jit (the build could not be written"), status
+    assert (cache / "aot").read_text() == "not a folder"

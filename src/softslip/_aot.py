@@ -188,7 +188,10 @@ def _choose() -> None:
         if native.load() is None:  # the build compiles the native kernels too
             _STATUS = f"jit (the native Pinocchio pass is {native.status()})"
             return
-        why = _build(path)
+        try:
+            why = _build(path)
+        except OSError as exc:  # a read-only or full cache folder
+            why = f"the build could not be written to {path.parent}: {exc}"
         if why is not None:
             _STATUS = f"jit ({why})"
             return
@@ -404,6 +407,8 @@ def _checked(fn: Callable[..., Any], variants: list[dict[str, Any]]) -> Callable
     call.__doc__, call.__module__, call.__qualname__ = fn.__doc__, fn.__module__, fn.__qualname__
     call.py_func = fn
     call.__wrapped__ = fn
+    # as a numba dispatcher's: the argument types of the machine code loaded in this process
+    call.signatures = [tuple(v["args"]) for v in variants]
     return call
 
 
@@ -426,6 +431,7 @@ def _lazy(fn: Callable[..., Any], variants: list[dict[str, Any]]) -> Callable[..
     call.__doc__, call.__name__, call.__qualname__ = fn.__doc__, fn.__name__, fn.__qualname__
     call.__module__ = fn.__module__
     call.py_func = fn  # type: ignore[attr-defined]
+    call.signatures = []  # type: ignore[attr-defined]  # nothing loaded before the first call
     return call
 
 
@@ -440,6 +446,7 @@ def _not_compiled(fn: Callable[..., Any]) -> Callable[..., Any]:
 
     call.__doc__, call.__name__, call.__qualname__ = fn.__doc__, fn.__name__, fn.__qualname__
     call.py_func = fn  # type: ignore[attr-defined]
+    call.signatures = []  # type: ignore[attr-defined]
     return call
 
 

@@ -7,9 +7,12 @@ What a reader needs to reproduce a run folder or to tell two folders apart:
 * ``timestamp_utc`` (ISO 8601), ``platform`` (OS, machine), ``python`` (version, implementation,
   executable);
 * ``dependencies``: the version of every installed distribution whose modules are imported in
-  the process when the run is written - softslip's own requirements (pin, numpy, scipy,
+  the process when the run is written - softslip's own requirements (pin, numpy,
   example-robot-data, ...) and whatever else they pulled in (eigenpy, coal, trimesh, ...). That is
-  "every dependency that touched the run", measured rather than listed by hand;
+  "every dependency that touched the run", measured rather than listed by hand. Always listed
+  besides: the libraries of summary.json's ``versions`` (pin, numpy, scipy,
+  example-robot-data), imported or not (a paper run imports no scipy since 2026-12-20), and
+  numba and llvmlite when the kernels ran ahead-of-time compiled (softslip._aot);
 * ``command_line``: ``sys.argv`` of the process (the CLI call, or the Python script);
 * ``scenario_sha256``: SHA-256 of the resolved scenario (every parameter with its defaults
   filled in), serialised as canonical JSON (sorted keys, no whitespace, floats by ``repr``), so
@@ -169,6 +172,9 @@ def dependency_versions() -> dict[str, str]:
         dists.update(mapping.get(mod, ()))
     if "example-robot-data-loaders" in dists:  # its robots (URDFs, meshes) are a data-only dist
         dists.add("example-robot-data")
+    # the libraries that shape softslip's numbers (summary.json "versions"), imported by this
+    # run or not: a paper run no longer imports scipy, and both blocks name the same versions
+    dists.update(("pin", "numpy", "scipy", "example-robot-data"))
     aot = sys.modules.get("softslip._aot")
     if aot is not None and aot._MODE == "aot":  # numba compiled the kernels, ahead of time
         dists.update(("numba", "llvmlite"))
