@@ -127,30 +127,24 @@ def extension_path() -> Path | None:
 def _build(path: Path) -> str | None:
     """Build the extension at ``path`` in a subprocess (once: a lock serialises builders).
     Returns None, or why the build failed."""
-    import fcntl
+    from ._cache import build_once
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path.parent / (path.name + ".lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # a second builder waits, then finds the build
-        if path.is_file():
-            return None
-        if sys.stderr.isatty():
-            print(
-                "softslip: compiling the step kernels ahead of time (once per installation, "
-                "a minute or two)...",
-                file=sys.stderr,
-                flush=True,
-            )
-        env = dict(os.environ, SOFTSLIP_AOT="off")
+    def compile_extension() -> None:
         res = subprocess.run(
             [sys.executable, "-m", "softslip._aot_build", str(path)],
             capture_output=True,
             text=True,
-            env=env,
+            env=dict(os.environ, SOFTSLIP_AOT="off"),
         )
         if res.returncode != 0 or not path.is_file():
             tail = (res.stderr or res.stdout).strip().splitlines()[-1:] or ["no output"]
-            return f"the build failed: {tail[0]}"
+            raise RuntimeError(f"the build failed: {tail[0]}")
+
+    try:
+        build_once(path, "the step kernels ahead of time (once per installation, a minute or "
+                   "two)", compile_extension)
+    except RuntimeError as exc:
+        return str(exc)
     return None
 
 

@@ -905,12 +905,29 @@ def path_table(ts, par, out):
 
 
 @njit(cache=True)
+def _sweep(px, py, x, y, j, stop, step, best):
+    """The smallest of ``best`` and the squared distances from (x, y) to the points j, j +
+    step, ... (up to, not including, stop) of :func:`nearest_distances`' sorted points; stops
+    at the first point whose x gap alone exceeds the best so far (the rest are farther)."""
+    while j != stop:
+        dx = px[j] - x
+        if dx * dx > best:
+            break
+        dy = py[j] - y
+        d2 = dx * dx + dy * dy
+        if d2 < best:
+            best = d2
+        j += step
+    return best
+
+
+@njit(cache=True)
 def nearest_distances(px, py, qx, qy, out):
     """out[i] = the Euclidean distance [m] from the query point (qx[i], qy[i]) to the nearest
     of the points (px, py), which are sorted by px (ascending, finite): the summary's path
-    deviation. Exact, not approximate: a sweep outward from the query's place in px that
-    stops where the x gap alone exceeds the best distance so far; the distance is the
-    k-d tree's, sqrt(dx^2 + dy^2) summed in that order. A NaN query gives inf."""
+    deviation. Exact, not approximate: a sweep outward from the query's place in px, each way
+    (:func:`_sweep`), that stops where the x gap alone exceeds the best distance so far; the
+    distance is the k-d tree's, sqrt(dx^2 + dy^2) summed in that order. A NaN query gives inf."""
     n = px.shape[0]
     for i in range(qx.shape[0]):
         x, y = qx[i], qy[i]
@@ -921,24 +938,8 @@ def nearest_distances(px, py, qx, qy, out):
                 lo = mid + 1
             else:
                 hi = mid
-        best = math.inf
-        for j in range(lo, n):
-            dx = px[j] - x
-            if dx * dx > best:
-                break
-            dy = py[j] - y
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best = d2
-        for j in range(lo - 1, -1, -1):
-            dx = px[j] - x
-            if dx * dx > best:
-                break
-            dy = py[j] - y
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best = d2
-        out[i] = math.sqrt(best)
+        best = _sweep(px, py, x, y, lo, n, 1, math.inf)
+        out[i] = math.sqrt(_sweep(px, py, x, y, lo - 1, -1, -1, best))
 
 
 @njit(cache=True)

@@ -38,7 +38,6 @@ import hashlib
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 import weakref
 from pathlib import Path
@@ -127,20 +126,9 @@ def _cached(root: Path, key: str) -> Path:
 
 def _build(path: Path, cmd: list[str]) -> None:
     """Compile to ``path`` atomically (temporary name, then rename), one process at a time."""
-    import fcntl
+    from .._cache import build_once
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path.parent / (path.name + ".lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # a second builder waits, then finds the library
-        if path.is_file():
-            return
-        if sys.stderr.isatty():
-            print(
-                "softslip: compiling the native Pinocchio pass (once per installation, about a "
-                "minute)...",
-                file=sys.stderr,
-                flush=True,
-            )
+    def compile_library() -> None:
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".so.tmp")
         os.close(fd)
         try:
@@ -151,6 +139,9 @@ def _build(path: Path, cmd: list[str]) -> None:
         finally:
             if os.path.exists(tmp):
                 os.unlink(tmp)
+
+    build_once(path, "the native Pinocchio pass (once per installation, about a minute)",
+               compile_library)
 
 
 def load() -> ctypes.CDLL | None:
