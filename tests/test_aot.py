@@ -128,10 +128,21 @@ def test_checked_calls_refuse_other_types_and_never_misread_them():
         ([0.0, 1.0, 2.0], k, 0.5, out),  # a list
         (y, None, 0.5, out),
         (y, k, "0.5", out),
+        (y, k, 0.5, np.frombuffer(bytes(24))),  # a read-only out
+        (y, k, 0.5, np.empty(3, dtype=">f8")),  # swapped byte order
+        (np.ma.masked_array(y), k, 0.5, out),  # an ndarray subclass
+        (y, k, 0.5),  # too few
     ]
-    for args in bad:
+    for args in bad[:-1]:
         with pytest.raises(TypeError, match=r"softslip\._kernels\.rk4_point was compiled"):
             _kernels.rk4_point(*args)
+    with pytest.raises(TypeError):  # the call's own arity
+        _kernels.rk4_point(*bad[-1])
+    # a tuple argument (the compiled run's records) is checked item by item
+    assert _aot._CHECK(b"(ad1Cwaq1Cw)f", (y, np.zeros(2, dtype=np.int64)), 1.0)
+    assert not _aot._CHECK(b"(ad1Cwaq1Cw)f", (y, np.zeros(2)), 1.0)
+    assert not _aot._CHECK(b"(ad1Cwaq1Cw)f", (y,), 1.0)
+    assert not _aot._CHECK(b"(ad1Cwaq1Cw)f", [y, np.zeros(2, dtype=np.int64)], 1.0)
     assert np.array_equal(out, y + 0.5 * k)  # untouched by every refused call
 
 

@@ -17,9 +17,11 @@ Decisions:
   are bit for bit the JIT's (tests/test_aot.py compares a whole run of each mode).
 * **Checked calls.** A pycc function converts its arguments without checking them (an int array
   read as floats, a list crashes). Each AOT kernel is therefore called through a small generated
-  Python function that checks type, dtype, dimension and layout of every argument against the
-  variants and raises :class:`TypeError` naming the kernel and both type lists where none
-  matches: never a wrong number, never a crash.
+  Python function that first asks ``_aot_check.c`` (a C extension built beside the kernels)
+  whether the arguments have exactly a variant's types: dtype, dimension, layout, byte order,
+  alignment and writeability of every array, the kind of every scalar, about 20 ns per
+  argument. Where none fits it raises :class:`TypeError` naming the kernel and both type
+  lists: never a wrong number, never a crash.
 * **When and where it is built.** On the first import of the kernels in a process that finds no
   build: ``python -m softslip._aot_build`` runs once (about a minute or two of one core), writes
   ``<softslip cache>/aot/_softslip_aot-<key>.so`` atomically under a lock (concurrent processes
@@ -52,6 +54,7 @@ from typing import Any
 import numpy as np
 
 EXT_NAME = "_softslip_aot"
+CHECK_NAME = "_softslip_aot_check"
 HERE = Path(__file__).parent
 SIGNATURES = HERE / "_aot_signatures.json"
 MODULES = ("softslip._kernels", "softslip._native_kernels")
@@ -60,12 +63,13 @@ SOURCES = (
     HERE / "_native_kernels.py",
     HERE / "_aot.py",
     HERE / "_aot_build.py",
+    HERE / "_aot_check.c",
     SIGNATURES,
     HERE / "robot" / "pin_terms.cpp",
 )
 
 _EXT: Any = None  # the loaded extension in AOT mode
-_PATH: Path | None = None  # its file
+_CHECK: Any = None  # _aot_check.c's check(spec, *args), loaded beside it
 _MODE: str | None = None  # "aot" or "jit"
 _STATUS = ""
 
@@ -148,13 +152,19 @@ def _build(path: Path) -> str | None:
     return None
 
 
-def _load(path: Path) -> Any:
-    """Import the extension at ``path`` with lazy binding (ss_plant_terms binds on first use)."""
+def checker_path(path: Path) -> Path:
+    """The argument check's extension beside the kernels' extension ``path``."""
+    return path.with_name(path.name.replace(EXT_NAME, CHECK_NAME, 1))
+
+
+def _load(path: Path, name: str = EXT_NAME) -> Any:
+    """Import the extension ``name`` at ``path`` with lazy binding (the kernels'
+    ss_plant_terms binds on first use)."""
     flags = sys.getdlopenflags()
     sys.setdlopenflags(os.RTLD_LAZY | os.RTLD_LOCAL)
     try:
-        loader = importlib.machinery.ExtensionFileLoader(EXT_NAME, str(path))
-        spec = importlib.util.spec_from_file_location(EXT_NAME, str(path), loader=loader)
+        loader = importlib.machinery.ExtensionFileLoader(name, str(path))
+        spec = importlib.util.spec_from_file_location(name, str(path), loader=loader)
         assert spec is not None
         module = importlib.util.module_from_spec(spec)
         loader.exec_module(module)
@@ -165,7 +175,7 @@ def _load(path: Path) -> Any:
 
 def _choose() -> None:
     """Decide the mode once per process (AOT where the extension exists or can be built)."""
-    global _EXT, _MODE, _STATUS, _PATH
+    global _EXT, _CHECK, _MODE, _STATUS
     if _MODE is not None:
         return
     _MODE = "jit"
@@ -190,11 +200,12 @@ def _choose() -> None:
             _STATUS = f"jit ({why})"
             return
     try:
+        _CHECK = _load(checker_path(path), CHECK_NAME).check
         _EXT = _load(path)
     except ImportError as exc:
         _STATUS = f"jit (loading {path.name} failed: {exc})"
         return
-    _MODE, _STATUS, _PATH = "aot", f"aot ({path})", path
+    _MODE, _STATUS = "aot", f"aot ({path})"
 
 
 def mode() -> str:
@@ -218,87 +229,59 @@ def load_signatures() -> dict[str, list[dict[str, Any]]]:
 
 # -- the checked calls ------------------------------------------------------------------------
 
-
-class _Spec:
-    """A type expression of the signature file, evaluated without numba."""
-
-    def __init__(self, kind: str, *parts: Any) -> None:
-        self.kind, self.parts = kind, parts
-
-
-def _array(dtype: _Spec, ndim: int, layout: str, readonly: bool = False) -> _Spec:
-    return _Spec("array", dtype.parts[0], ndim, layout)
-
-
-def _tuple(items: Any) -> _Spec:
-    return _Spec("tuple", *items)
-
-
-def _unituple(item: _Spec, count: int) -> _Spec:
-    return _Spec("tuple", *([item] * count))
-
-
-_SCALARS = {
-    "float64": _Spec("float", "float64"),
-    "int64": _Spec("int", "int64"),
-    "int32": _Spec("int", "int32"),
-    "intp": _Spec("int", "int64"),
-    "int8": _Spec("int", "int8"),
-    "uint8": _Spec("int", "uint8"),
-    "boolean": _Spec("bool", "bool"),
-    "bool_": _Spec("bool", "bool"),
-    "none": _Spec("none", "none"),
+# the signature file's numba type names as _aot_check.c's spec codes: scalars, array dtypes
+_SCALAR_CODES = {
+    "float64": "f", "float32": "f", "int64": "i", "int32": "i", "intp": "i", "int8": "i",
+    "uint8": "i", "boolean": "b", "bool_": "b", "bool": "b", "none": "n",
 }
+_DTYPE_CODES = {
+    "float64": "d", "int64": "q", "intp": "q", "int32": "i", "int8": "b", "uint8": "B",
+    "boolean": "?", "bool_": "?", "bool": "?",
+}
+
+
+class _Name(str):
+    """A type name of the signature file (float64, int64, ...)."""
+
+
+def _array(dtype: _Name, ndim: int, layout: str, readonly: bool = False) -> str:
+    return f"a{_DTYPE_CODES[dtype]}{ndim}{layout}{'r' if readonly else 'w'}"
+
+
+def _code_of(item: Any) -> str:
+    return _SCALAR_CODES[item] if isinstance(item, _Name) else item
+
+
+def _tuple(items: Any) -> str:
+    return "(" + "".join(_code_of(x) for x in items) + ")"
+
+
+def _unituple(item: Any, count: int) -> str:
+    return "(" + _code_of(item) * count + ")"
+
+
 _NAMESPACE: dict[str, Any] = {
     "__builtins__": {},
     "Array": _array,
     "Tuple": _tuple,
     "UniTuple": _unituple,
-    **_SCALARS,
+    **{name: _Name(name) for name in _SCALAR_CODES},
 }
 
 
-_SPECS: dict[str, _Spec] = {}
-
-
-def _spec(expr: str) -> _Spec:
-    spec = _SPECS.get(expr)
-    if spec is None:
-        spec = _SPECS[expr] = eval(expr, _NAMESPACE)  # noqa: S307 - our own file, names above
-    return spec
-
-
-def _test(var: str, spec: _Spec, env: dict[str, Any]) -> str:
-    """A Python expression that is True where ``var`` converts to ``spec`` without loss."""
-    if spec.kind == "array":
-        dtype, ndim, layout = spec.parts
-        env[f"_dt_{dtype}"] = np.dtype(dtype)
-        test = (
-            f"(type({var}) is _nd and ({var}.dtype is _dt_{dtype} or {var}.dtype == _dt_{dtype})"
-            f" and {var}.ndim == {ndim}"
-        )
-        if layout == "C":
-            test += f" and {var}.flags.c_contiguous"
-        elif layout == "F":
-            test += f" and {var}.flags.f_contiguous"
-        return test + ")"
-    if spec.kind == "float":
-        return f"(type({var}) in _floats)"
-    if spec.kind == "int":
-        return f"(type({var}) in _ints)"
-    if spec.kind == "bool":
-        return f"(type({var}) in _bools)"
-    if spec.kind == "none":
-        return f"({var} is None)"
-    items = [_test(f"{var}[{i}]", s, env) for i, s in enumerate(spec.parts)]
-    return f"(type({var}) is tuple and len({var}) == {len(items)} and " + " and ".join(items) + ")"
+def _spec(expr: str) -> str:
+    """_aot_check.c's spec code of one type expression of the signature file, evaluated
+    without numba (``Array(float64, 1, 'C')`` -> ``"ad1Cw"``); KeyError or NameError for a
+    type the check does not know."""
+    return _code_of(eval(expr, _NAMESPACE))  # noqa: S307 - our own file, the names above only
 
 
 def _mismatch(name: str, args: tuple[Any, ...], variants: list[dict[str, Any]]) -> None:
     def describe(a: Any) -> str:
         if isinstance(a, np.ndarray):
             lay = "C" if a.flags.c_contiguous else "F" if a.flags.f_contiguous else "A"
-            return f"array({a.dtype}, {a.ndim}d, {lay})"
+            ro = "" if a.flags.writeable else ", read-only"
+            return f"array({a.dtype}, {a.ndim}d, {lay}{ro})"
         if isinstance(a, tuple):
             return "(" + ", ".join(describe(x) for x in a) + ")"
         return type(a).__name__
@@ -317,72 +300,14 @@ def _specific_first(variants: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(variants, key=lambda v: sum(t.count("'A'") for t in v["args"]))
 
 
-_CODES: dict[str, Any] | None = None  # sha256 of a checked call's source -> its code object
-_CODES_NEW = False
-
-
-def _codes_file() -> Path | None:
-    return None if _PATH is None else _PATH.with_name(_PATH.name + ".calls")
-
-
-def _write_codes() -> None:
-    """Keep this process's new compiled checked calls beside the extension (atomic)."""
-    import marshal
-    import tempfile
-
-    path = _codes_file()
-    if path is None or not _CODES_NEW or _CODES is None:
-        return
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        with os.fdopen(fd, "wb") as f:
-            f.write(marshal.dumps(_CODES))
-        os.replace(tmp, path)
-    except OSError:  # a cache: a later process compiles again
-        pass
-
-
-def _code(src: str) -> Any:
-    """The code object of a checked call's source: compiled once per installation, then read
-    back (marshal) from the file beside the extension. Compiling the calls of a paper run
-    costs about 30 ms, reading them about 1 ms."""
-    global _CODES, _CODES_NEW
-    if _CODES is None:
-        import atexit
-        import marshal
-
-        _CODES = {}
-        path = _codes_file()
-        try:
-            if path is not None and path.is_file():
-                loaded = marshal.loads(path.read_bytes())
-                if isinstance(loaded, dict):
-                    _CODES = loaded
-        except (OSError, ValueError, EOFError, TypeError):  # unreadable: compile afresh
-            _CODES = {}
-        atexit.register(_write_codes)
-    key = hashlib.sha256(src.encode()).hexdigest()
-    code = _CODES.get(key)
-    if code is None:
-        code = _CODES[key] = compile(src, "<softslip._aot checked call>", "exec")
-        _CODES_NEW = True
-    return code
-
-
 def _checked(fn: Callable[..., Any], variants: list[dict[str, Any]]) -> Callable[..., Any]:
-    """The generated checked call of ``fn``'s AOT variants (the first that matches)."""
+    """The checked call of ``fn``'s AOT variants: the first variant whose types the arguments
+    have exactly (_aot_check.c's ``check``, about 20 ns per argument), else TypeError."""
     variants = _specific_first(variants)
     co = fn.__code__
     params = list(co.co_varnames[: co.co_argcount])
     qual = f"{fn.__module__}.{fn.__name__}"
-    env: dict[str, Any] = {
-        "_nd": np.ndarray,
-        "_floats": (float, int, bool, np.float64, np.float32, np.int64, np.int32, np.bool_),
-        "_ints": (int, bool, np.int64, np.int32, np.intp, np.bool_),
-        "_bools": (bool, np.bool_, int),
-        "_mismatch": _mismatch,
-        "_variants": variants,
-    }
+    env: dict[str, Any] = {"_check": _CHECK, "_mismatch": _mismatch, "_variants": variants}
     arglist = ", ".join(params)
     lines = [f"def {fn.__name__}({arglist}):"]
     for i, v in enumerate(variants):
@@ -392,11 +317,11 @@ def _checked(fn: Callable[..., Any], variants: list[dict[str, Any]]) -> Callable
                 f"{len(v['args'])} types: collect the signatures again (docs/performance.md)"
             )
         env[f"_impl{i}"] = getattr(_EXT, v["export"])
-        tests = [_test(p, _spec(t), env) for p, t in zip(params, v["args"], strict=True)]
-        lines.append(f"    if {' and '.join(tests) if tests else 'True'}:")
+        env[f"_spec{i}"] = "".join(_spec(t) for t in v["args"]).encode()
+        lines.append(f"    if _check(_spec{i}{', ' if params else ''}{arglist}):")
         lines.append(f"        return _impl{i}({arglist})")
     lines.append(f"    _mismatch({qual!r}, ({arglist}{',' if len(params) == 1 else ''}), _variants)")
-    exec(_code("\n".join(lines)), env)  # noqa: S102 - generated from the signature file
+    exec("\n".join(lines), env)  # noqa: S102 - generated from the signature file
     call = env[fn.__name__]
     call.__doc__, call.__module__, call.__qualname__ = fn.__doc__, fn.__module__, fn.__qualname__
     call.py_func = fn

@@ -100,11 +100,41 @@ def build(out: Path) -> None:
                 cc.export(v["export"], ret(*args))(fn)
         cc.compile()
         (built,) = tmp.glob(f"{_aot.EXT_NAME}*.so")
-        partial = out.with_name(out.name + ".tmp")
-        shutil.copyfile(built, partial)
-        os.replace(partial, out)
+        _install(_build_checker(tmp), _aot.checker_path(out))  # first: `out` means complete
+        _install(built, out)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _install(built: Path, out: Path) -> None:
+    """Copy ``built`` to ``out`` atomically (a temporary name in out's folder, then rename)."""
+    partial = out.with_name(out.name + ".tmp")
+    shutil.copyfile(built, partial)
+    os.replace(partial, out)
+
+
+def _build_checker(folder: Path) -> Path:
+    """Compile _aot_check.c, the kernels' argument check, into a CPython extension in
+    ``folder`` with the C compiler (``$CC``, else cc or gcc), against this Python's and
+    numpy's headers."""
+    import subprocess
+    import sysconfig
+
+    import numpy as np
+
+    from softslip import _aot
+
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise SystemExit("no C compiler ($CC, cc or gcc) for the kernels' argument check")
+    src = Path(_aot.__file__).with_name("_aot_check.c")
+    out = folder / f"{_aot.CHECK_NAME}.so"
+    cmd = [*cc.split(), "-O2", "-shared", "-fPIC", f"-I{sysconfig.get_paths()['include']}",
+           f"-I{np.get_include()}", str(src), "-o", str(out)]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise SystemExit(f"compiling {src.name} failed: {res.stderr.strip()[-500:]}")
+    return out
 
 
 def main(argv: list[str]) -> None:

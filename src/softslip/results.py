@@ -282,6 +282,24 @@ def software_versions() -> dict[str, str]:
     return out
 
 
+class RunEncoding:
+    """A run's result.npz and diagnostics.npz, encoded in background threads from the moment
+    its arrays are final (zlib's deflate runs without the GIL): the compression overlaps the
+    metrics and the summary, and the two files overlap each other. The arrays must not change
+    after this is made. :func:`write_run_files` writes the bytes in the files' order."""
+
+    def __init__(self, arrays: dict[str, np.ndarray], run_id: str) -> None:
+        rid = np.array(run_id)
+        self.run_id = run_id
+        self.result = _Encoding({**{k: arrays[k] for k in RESULT_KEYS}, RUN_ID_KEY: rid})
+        diag = {k: v for k, v in arrays.items() if k not in RESULT_KEYS}
+        self.diagnostics = _Encoding({**diag, RUN_ID_KEY: rid})
+
+    def join(self) -> None:
+        self.result._thread.join()
+        self.diagnostics._thread.join()
+
+
 def write_run(
     out_dir: Path,
     arrays: dict[str, np.ndarray],
@@ -289,6 +307,7 @@ def write_run(
     *,
     folder: RunFolder | None = None,
     overwrite: bool = False,
+    encoding: RunEncoding | None = None,
 ) -> str:
     """Write result.npz (contract arrays), diagnostics.npz and summary.json as one unit.
 
@@ -296,12 +315,14 @@ def write_run(
     run-folder protocol, docs/conventions.md); ``folder`` is an open :class:`RunFolder` for
     ``out_dir`` (the caller then commits it), else one is opened and committed here. Returns the
     run id written to summary.json (``run_id``) and to both npz files (array ``run_id``).
+    ``encoding``: the npz files' bytes already being encoded (:class:`RunEncoding`, made with
+    this folder's run id), else they are encoded here.
     """
     own = folder is None
     if own:
         folder = RunFolder(out_dir, overwrite=overwrite)
     try:
-        write_run_files(folder.tmp, arrays, summary, folder.run_id)
+        write_run_files(folder.tmp, arrays, summary, folder.run_id, encoding=encoding)
         if own:
             folder.commit()
     finally:
@@ -311,20 +332,26 @@ def write_run(
 
 
 def write_run_files(
-    target: Path, arrays: dict[str, np.ndarray], summary: dict[str, Any], run_id: str
+    target: Path,
+    arrays: dict[str, np.ndarray],
+    summary: dict[str, Any],
+    run_id: str,
+    *,
+    encoding: RunEncoding | None = None,
 ) -> None:
-    """The three files of a run, each written atomically into ``target`` (no folder protocol)."""
+    """The three files of a run, each written atomically into ``target`` (no folder protocol).
+    ``encoding``: the npz files' bytes already being encoded for ``run_id``, else encoded
+    here (both files side by side)."""
     target = Path(target)
     summary[RUN_ID_KEY] = run_id
-    rid = np.array(run_id)
-    diag = {k: v for k, v in arrays.items() if k not in RESULT_KEYS}
-    diag_bytes = _Encoding({**diag, RUN_ID_KEY: rid})  # beside result.npz's encoding
+    if encoding is None or encoding.run_id != run_id:
+        encoding = RunEncoding(arrays, run_id)
     try:
-        _write(target / "result.npz", lambda p: atomic_savez(
-            p, {**{k: arrays[k] for k in RESULT_KEYS}, RUN_ID_KEY: rid}))
-        _write(target / "diagnostics.npz", lambda p: atomic_write_bytes(p, diag_bytes.result()))
+        _write(target / "result.npz", lambda p: atomic_write_bytes(p, encoding.result.result()))
+        _write(target / "diagnostics.npz",
+               lambda p: atomic_write_bytes(p, encoding.diagnostics.result()))
     finally:
-        diag_bytes._thread.join()
+        encoding.join()
     _write(target / "summary.json", lambda p: atomic_write_text(p, dumps_json(summary)))
 
 

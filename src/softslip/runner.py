@@ -14,6 +14,7 @@ from .errors import ParameterError, SoftslipError
 from .guards import MAX_MEMORY_DEFAULT, bounds_of, format_bytes, n_grid_samples, record_bytes
 from .provenance import provenance
 from .results import (
+    RunEncoding,
     compute_metrics,
     filtered_peaks,
     software_versions,
@@ -151,6 +152,8 @@ def _run_setup(
         stuck_c = np.zeros_like(stuck_c)
     residual = float(np.abs(arrays["delta_s"][stuck_c]).max()) if stuck_c.any() else 0.0
     arrays["delta_s"][stuck_c] = 0.0
+    # the arrays are final: their npz files compress in the background from here
+    encoding = RunEncoding(arrays, folder.run_id) if folder is not None else None
     metrics = (
         compute_metrics(arrays, setup.path, setup.t_end, setup.plant.tip.R)
         if arrays["t"].size >= 2
@@ -185,7 +188,7 @@ def _run_setup(
     }
     if folder is None:
         return RunOutput(setup, result, summary, None)
-    write_run(folder.path, arrays, summary, folder=folder)
+    write_run(folder.path, arrays, summary, folder=folder, encoding=encoding)
     if figures and arrays["t"].size >= 2:
         from .figures import run_figures
 

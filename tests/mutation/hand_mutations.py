@@ -47,13 +47,14 @@ MUTATIONS: list[tuple[str, str, str, str]] = [
     ("src/softslip/results.py",
      "    atomic_write_bytes(path, npz_bytes(arrays))",
      "    np.savez_compressed(path, **arrays)",
-     f"{T_METRICS}::test_a_result_npz_that_fails_while_being_encoded_leaves_the_old_file_intact"),
+     "tests/test_results_atomic.py::test_failed_write_leaves_no_file"),
     ("src/softslip/results.py",
      "    path = Path(path)\n    path.parent.mkdir(parents=True, exist_ok=True)",
      "    path = Path(path)\n    path.write_bytes(data)\n    return",
      f"{T_METRICS}::test_a_result_npz_that_fails_before_its_rename_leaves_the_old_file_intact"),
     ("src/softslip/results.py",
-     '        _write(target / "diagnostics.npz", lambda p: atomic_write_bytes(p, diag_bytes.result()))\n',
+     '        _write(target / "diagnostics.npz",\n'
+     '               lambda p: atomic_write_bytes(p, encoding.diagnostics.result()))\n',
      "",
      f"{T_METRICS}::test_write_run_files_writes_the_diagnostics_with_every_non_contract_array"),
     # 6. stick-to-slip location disabled
