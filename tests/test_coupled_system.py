@@ -383,6 +383,23 @@ def test_n_solves_counts_each_solve_of_eq_26_once(make_coupled, monkeypatch):
     # least 4 per grid step solved by a compiled stage, none handed to the Python path
     assert sum(counts.get(name, 0) for name in compiled) >= 4 * 20
 
+    # the same count on the Python step loop with Pinocchio's Python API pass, where every
+    # stage goes through System.stage_rates (no native RK4 step, no compiled run)
+    class PythonLoop(Simulator):
+        def _run_kernel_for(self, n_steps):
+            return None
+
+    for key in counts:
+        counts[key] = 0
+    cs = make_coupled(N_ini=0.05)
+    cs.system.finger._native_tried, cs.system.finger._native = True, None
+    ctrl = SlipController(path=EllipsePath(), N_ini=cs.N_ini)
+    x0 = InitialState(cs.q0, np.zeros(3), cs.qo0, np.zeros(3))
+    run = PythonLoop(cs.system, ctrl).run(x0, 1e-3, 0.02)
+    assert run.ok, run.status
+    assert counts["solved"] > 4 * 20
+    assert cs.system.n_solves == counts["solved"]
+
 
 class _PythonRowsEllipsoid(EllipsoidLaw):
     """The ellipsoid as a user's law would plug in: no compiled rows, no table1_numbers fast

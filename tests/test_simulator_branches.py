@@ -284,13 +284,17 @@ def test_reusing_the_grid_solve_for_the_first_stage_saves_solves_and_changes_not
     class SolvesAgain(SlipController):
         step_start_keeps_output = False
 
+    class PythonLoop(Simulator):
+        def _run_kernel_for(self, n_steps):
+            return None  # the Python step loop for both (the compiled run keeps it likewise)
+
     runs = {}
     for cls in (SlipController, SolvesAgain):
         s = build(load_scenario("paper-s1").with_overrides({"sim.t_end": 0.1}))
         c = s.controller
         ctrl = cls(path=c.path, N_ini=c.N_ini, gains=c.gains, reading=c.reading)
         s.system.n_solves = 0
-        run = Simulator(s.system, ctrl).run(s.x0, s.dt, s.t_end)
+        run = PythonLoop(s.system, ctrl).run(s.x0, s.dt, s.t_end)
         assert run.ok, run.status
         runs[cls] = (run, s.system.n_solves)
     (reused, n_reused), (again, n_again) = runs[SlipController], runs[SolvesAgain]
