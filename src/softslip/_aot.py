@@ -333,7 +333,7 @@ def _checked(fn: Callable[..., Any], variants: list[dict[str, Any]]) -> Callable
 
 def _lazy(fn: Callable[..., Any], variants: list[dict[str, Any]]) -> Callable[..., Any]:
     """A stand-in that generates the checked call on its first call (a process uses about
-    half of the kernels: generating all of them costs tens of ms at start-up), and then puts it
+    half of the kernels, and each call is generated and compiled from source), and then puts it
     in its module's namespace in its own place (unless something else, a test's wrapper, has
     taken that place)."""
     real: Callable[..., Any] | None = None

@@ -156,8 +156,12 @@ class _Encoding:
         except BaseException as exc:  # handed to the caller of result()
             self._out = (None, exc)
 
-    def result(self) -> bytes:
+    def wait(self) -> None:
+        """Until the encoding has ended (whether it succeeded or not)."""
         self._thread.join()
+
+    def result(self) -> bytes:
+        self.wait()
         data, exc = self._out
         if exc is not None:
             raise exc
@@ -296,8 +300,8 @@ class RunEncoding:
         self.diagnostics = _Encoding({**diag, RUN_ID_KEY: rid})
 
     def join(self) -> None:
-        self.result._thread.join()
-        self.diagnostics._thread.join()
+        self.result.wait()
+        self.diagnostics.wait()
 
 
 def write_run(
